@@ -1,0 +1,115 @@
+//! One planned real-to-complex FFT with its buffers, shared by every spectral estimate.
+
+use std::sync::Arc;
+
+use realfft::num_complex::Complex;
+use realfft::{RealFftPlanner, RealToComplex};
+use serde::{Deserialize, Serialize};
+
+/// What to subtract from the data before windowing (SciPy's `detrend` argument).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Detrend {
+    /// Use the data as it is (SciPy `detrend=False`).
+    None,
+    /// Subtract the mean of the data being transformed — the whole signal for an amplitude
+    /// spectrum, each segment for a spectrogram or Welch estimate (SciPy
+    /// `detrend='constant'`, the default there and here).
+    #[default]
+    Constant,
+}
+
+/// A forward real FFT of length `nfft`, planned once, with its input, output and
+/// scratch buffers.
+pub(crate) struct RealFft {
+    plan: Arc<dyn RealToComplex<f64>>,
+    input: Vec<f64>,
+    output: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
+impl RealFft {
+    /// Plans a transform of length `nfft` (≥ 1).
+    pub(crate) fn new(nfft: usize) -> Self {
+        let plan = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+        let input = plan.make_input_vec();
+        let output = plan.make_output_vec();
+        let scratch = plan.make_scratch_vec();
+        Self {
+            plan,
+            input,
+            output,
+            scratch,
+        }
+    }
+
+    /// Transforms `data` (detrended, times `window`, zero-padded to nfft) and returns the
+    /// nfft/2 + 1 one-sided bins
+    ///
+    /// ```text
+    /// X_k = Σ_{i=0}^{L−1} w[i]·(x[i] − x̄)·e^{−2πi·k·i/nfft},   k = 0, …, ⌊nfft/2⌋
+    /// ```
+    ///
+    /// with x̄ the mean of `data` for [`Detrend::Constant`] and 0 for [`Detrend::None`].
+    /// The caller guarantees `data.len() == window.len() <= nfft`.
+    pub(crate) fn transform(
+        &mut self,
+        data: &[f64],
+        window: &[f64],
+        detrend: Detrend,
+    ) -> &[Complex<f64>] {
+        // x̄ = mean of the data, or 0 without detrending
+        let mean = match detrend {
+            Detrend::None => 0.0,
+            Detrend::Constant => data.iter().sum::<f64>() / data.len() as f64,
+        };
+
+        // input = w·(x − x̄), then zeros up to nfft
+        let (head, tail) = self.input.split_at_mut(data.len());
+        for ((dst, &x), &w) in head.iter_mut().zip(data).zip(window) {
+            *dst = w * (x - mean);
+        }
+        tail.fill(0.0);
+
+        // X = rfft(input); the buffer lengths come from the plan itself, so the
+        // transform cannot fail.
+        self.plan
+            .process_with_scratch(&mut self.input, &mut self.output, &mut self.scratch)
+            .expect("buffers were made by the plan, so their lengths match");
+        &self.output
+    }
+}
+
+/// Factor that folds the negative frequencies of a real signal's spectrum onto bin k.
+///
+/// ```text
+/// c_k = 1   for k = 0 (DC) and, when nfft is even, k = nfft/2 (Nyquist)
+/// c_k = 2   otherwise
+/// ```
+///
+/// Applied once to amplitudes (so a sine reads its amplitude) and once to powers (so the
+/// one-sided power sums to the two-sided one).
+pub(crate) fn one_sided_factor(k: usize, nfft: usize) -> f64 {
+    if k == 0 || (nfft % 2 == 0 && k == nfft / 2) {
+        1.0
+    } else {
+        2.0
+    }
+}
+
+/// The one-sided frequency axis of an `nfft`-point transform at sample rate `fs`.
+///
+/// ```text
+/// f_k = k · fs / nfft,   k = 0, …, ⌊nfft/2⌋        (Hz)
+/// ```
+///
+/// The last bin is the Nyquist frequency fs/2 when `nfft` is even and just below it when
+/// `nfft` is odd; `numpy.fft.rfftfreq(nfft, 1/fs)`. Empty for `nfft = 0`.
+pub fn one_sided_frequencies(nfft: usize, fs: f64) -> Vec<f64> {
+    if nfft == 0 {
+        return Vec::new();
+    }
+    (0..=nfft / 2)
+        .map(|k| k as f64 * fs / nfft as f64)
+        .collect()
+}

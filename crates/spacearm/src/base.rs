@@ -1,0 +1,117 @@
+//! Prescribed motion of the spacecraft base (§2.2 of the paper).
+//!
+//! The base is much heavier than the arm, so its motion is prescribed and the arm does not move it.
+//! Frames: W is the inertial world frame, B the base frame, with origin O on the axis of joint 1
+//! and rotated by θ₀(t) about z relative to W, θ₀(0) = 0.
+
+/// The prescribed base motion.
+///
+/// ```text
+/// a_W(t)  = acceleration                          (m/s², world frame, constant)
+/// v_W(t)  = velocity + acceleration·t             (m/s, world frame)
+/// ω_z(t)  = A·cos(2π f t + φ)                     (rad/s)
+/// θ₀(t)   = A/(2π f)·(sin(2π f t + φ) − sin φ)    (rad; θ₀(0) = 0)
+/// α_z(t)  = −2π f·A·sin(2π f t + φ)               (rad/s²)
+/// ```
+///
+/// A constant velocity has no inertial effect on the arm (Excitation 1); it is kept so that the
+/// output records the case as the paper states it, and for the capture of a target whose velocity
+/// is given in the world frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseMotion {
+    /// Velocity of O at t = 0, world frame (m/s).
+    pub velocity: [f64; 2],
+    /// Constant acceleration of O, world frame (m/s²).
+    pub acceleration: [f64; 2],
+    /// Periodic rotation about z, if any.
+    pub rotation: Option<BaseRotation>,
+}
+
+/// Periodic base rotation rate `ω_z(t) = rate_amplitude·cos(2π·frequency·t + phase)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaseRotation {
+    /// A (rad/s).
+    pub rate_amplitude: f64,
+    /// f (Hz), > 0.
+    pub frequency: f64,
+    /// φ (rad).
+    pub phase: f64,
+}
+
+/// The base's motion at one instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BaseState {
+    /// θ₀: rotation of B relative to W (rad).
+    pub angle: f64,
+    /// ω_z = θ̇₀ (rad/s).
+    pub rate: f64,
+    /// α_z = θ̈₀ (rad/s²).
+    pub alpha: f64,
+    /// Acceleration of O, world frame (m/s²).
+    pub accel_w: [f64; 2],
+    /// Velocity of O, world frame (m/s).
+    pub velocity_w: [f64; 2],
+}
+
+impl BaseMotion {
+    /// A base at rest.
+    pub fn at_rest() -> Self {
+        BaseMotion {
+            velocity: [0.0; 2],
+            acceleration: [0.0; 2],
+            rotation: None,
+        }
+    }
+
+    /// The base state at time `t` (s).
+    #[inline]
+    pub fn state(&self, t: f64) -> BaseState {
+        let mut s = BaseState {
+            accel_w: self.acceleration,
+            velocity_w: [
+                self.velocity[0] + self.acceleration[0] * t,
+                self.velocity[1] + self.acceleration[1] * t,
+            ],
+            ..BaseState::default()
+        };
+        if let Some(r) = self.rotation {
+            // ω = A cos(Ωt + φ), θ₀ = A/Ω (sin(Ωt + φ) − sin φ), α = −AΩ sin(Ωt + φ)
+            let w = 2.0 * std::f64::consts::PI * r.frequency;
+            let (sn, cs) = (w * t + r.phase).sin_cos();
+            s.rate = r.rate_amplitude * cs;
+            s.angle = r.rate_amplitude / w * (sn - r.phase.sin());
+            s.alpha = -r.rate_amplitude * w * sn;
+        }
+        s
+    }
+
+    /// True when the base frame is inertial (no acceleration, no rotation).
+    pub fn is_inertial(&self) -> bool {
+        self.acceleration == [0.0, 0.0] && self.rotation.is_none_or(|r| r.rate_amplitude == 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_angle_rate_and_acceleration_are_consistent() {
+        let b = BaseMotion {
+            velocity: [0.0; 2],
+            acceleration: [0.0; 2],
+            rotation: Some(BaseRotation {
+                rate_amplitude: 0.5,
+                frequency: 1.3,
+                phase: 0.4,
+            }),
+        };
+        assert_eq!(b.state(0.0).angle, 0.0);
+        let h = 1e-6;
+        for &t in &[0.0, 0.3, 1.7] {
+            let (m, c, p) = (b.state(t - h), b.state(t), b.state(t + h));
+            assert!(((p.angle - m.angle) / (2.0 * h) - c.rate).abs() < 1e-8);
+            assert!(((p.rate - m.rate) / (2.0 * h) - c.alpha).abs() < 1e-7);
+        }
+    }
+}

@@ -1,0 +1,197 @@
+//! Joint friction laws.
+//!
+//! Every law is an odd, smooth function `f(v)` of the joint rate `v` (rad/s) giving the friction
+//! torque magnitude (N·m); the generalized friction force on the joint is `τ_friction = −f(v)`.
+//! All laws satisfy `f(v)·v ≥ 0` (friction only dissipates; a property test checks it).
+
+/// A joint friction law. Coefficients are validated non-negative by [`crate::Model::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Friction {
+    /// No friction: `f(v) = 0`.
+    None,
+    /// Eq. (14) of the paper, exactly:
+    ///
+    /// ```text
+    /// f(v) = B_v·v + B_f1·(1 − 2/(1 + e^{2ω₁v})) + B_f2·(1 − 2/(1 + e^{2ω₂v}))
+    ///      = B_v·v + B_f1·tanh(ω₁·v) + B_f2·tanh(ω₂·v)
+    /// ```
+    ///
+    /// | symbol | field                 | unit        |
+    /// |--------|-----------------------|-------------|
+    /// | B_v    | `viscous`             | N·m·s/rad   |
+    /// | B_f1   | `coulomb`             | N·m         |
+    /// | B_f2   | `stribeck`            | N·m         |
+    /// | ω₁     | `coulomb_sharpness`   | s/rad       |
+    /// | ω₂     | `stribeck_sharpness`  | s/rad       |
+    ///
+    /// Note: despite its name, the B_f2 term *adds* to the Coulomb level; it does not produce the
+    /// drop of friction with speed of a classical Stribeck curve (see [`Friction::Stribeck`]).
+    StribeckTanh {
+        viscous: f64,
+        coulomb: f64,
+        stribeck: f64,
+        coulomb_sharpness: f64,
+        stribeck_sharpness: f64,
+    },
+    /// Viscous plus Coulomb friction with a smoothed sign:
+    ///
+    /// ```text
+    /// f(v) = B_v·v + F_c·tanh(v / v_ε)
+    /// ```
+    ///
+    /// `smoothing` is v_ε (rad/s): below it the Coulomb part ramps linearly through zero.
+    ViscousCoulomb {
+        viscous: f64,
+        coulomb: f64,
+        smoothing: f64,
+    },
+    /// The classical Stribeck curve with a smoothed sign, plus viscous friction:
+    ///
+    /// ```text
+    /// f(v) = [F_c + (F_s − F_c)·exp(−(v/v_s)²)]·tanh(v / v_ε) + B_v·v
+    /// ```
+    ///
+    /// `static_friction` F_s ≥ `coulomb` F_c gives the breakaway peak at low speed; `stribeck_velocity`
+    /// v_s (rad/s) its width; `smoothing` v_ε (rad/s) the regularisation of sign(v).
+    Stribeck {
+        viscous: f64,
+        coulomb: f64,
+        static_friction: f64,
+        stribeck_velocity: f64,
+        smoothing: f64,
+    },
+}
+
+impl Friction {
+    /// The paper's joint friction (§3.1): eq. (14) with B_v = 1.5, B_f1 = B_f2 = 0.2, ω₁ = ω₂ = 1.
+    pub const PAPER: Friction = Friction::StribeckTanh {
+        viscous: 1.5,
+        coulomb: 0.2,
+        stribeck: 0.2,
+        coulomb_sharpness: 1.0,
+        stribeck_sharpness: 1.0,
+    };
+
+    /// Friction torque magnitude f(v) in N·m at joint rate `v` in rad/s (the generalized force is −f).
+    #[inline]
+    pub fn torque(&self, v: f64) -> f64 {
+        match *self {
+            Friction::None => 0.0,
+            Friction::StribeckTanh {
+                viscous,
+                coulomb,
+                stribeck,
+                coulomb_sharpness,
+                stribeck_sharpness,
+            } => {
+                // f = B_v v + B_f1 tanh(ω1 v) + B_f2 tanh(ω2 v); one tanh when ω1 = ω2
+                if coulomb_sharpness == stribeck_sharpness {
+                    viscous * v + (coulomb + stribeck) * (coulomb_sharpness * v).tanh()
+                } else {
+                    viscous * v
+                        + coulomb * (coulomb_sharpness * v).tanh()
+                        + stribeck * (stribeck_sharpness * v).tanh()
+                }
+            }
+            Friction::ViscousCoulomb {
+                viscous,
+                coulomb,
+                smoothing,
+            } => viscous * v + coulomb * (v / smoothing).tanh(),
+            Friction::Stribeck {
+                viscous,
+                coulomb,
+                static_friction,
+                stribeck_velocity,
+                smoothing,
+            } => {
+                let r = v / stribeck_velocity;
+                (coulomb + (static_friction - coulomb) * (-r * r).exp()) * (v / smoothing).tanh()
+                    + viscous * v
+            }
+        }
+    }
+
+    /// Slope df/dv at v = 0 (N·m·s/rad): the equivalent viscous damping of the linearized joint.
+    pub fn slope_at_rest(&self) -> f64 {
+        match *self {
+            Friction::None => 0.0,
+            Friction::StribeckTanh {
+                viscous,
+                coulomb,
+                stribeck,
+                coulomb_sharpness,
+                stribeck_sharpness,
+            } => viscous + coulomb * coulomb_sharpness + stribeck * stribeck_sharpness,
+            Friction::ViscousCoulomb {
+                viscous,
+                coulomb,
+                smoothing,
+            } => viscous + coulomb / smoothing,
+            Friction::Stribeck {
+                viscous,
+                static_friction,
+                smoothing,
+                ..
+            } => viscous + static_friction / smoothing,
+        }
+    }
+
+    /// The model's name as written in scenario files.
+    pub fn model_name(&self) -> &'static str {
+        match self {
+            Friction::None => "none",
+            Friction::StribeckTanh { .. } => "stribeck-tanh",
+            Friction::ViscousCoulomb { .. } => "viscous-coulomb",
+            Friction::Stribeck { .. } => "stribeck",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stribeck_tanh_matches_the_papers_exponential_form() {
+        // 1 − 2/(1 + e^{2ωv}) as printed in eq. (14)
+        let f = Friction::StribeckTanh {
+            viscous: 1.5,
+            coulomb: 0.2,
+            stribeck: 0.3,
+            coulomb_sharpness: 1.0,
+            stribeck_sharpness: 2.5,
+        };
+        for &v in &[-3.0, -0.4, 0.0, 0.01, 0.7, 2.0] {
+            let printed = 1.5 * v
+                + 0.2 * (1.0 - 2.0 / (1.0 + (2.0 * 1.0 * v).exp()))
+                + 0.3 * (1.0 - 2.0 / (1.0 + (2.0 * 2.5 * v).exp()));
+            assert!((f.torque(v) - printed).abs() < 1e-14, "v = {v}");
+        }
+    }
+
+    #[test]
+    fn slope_at_rest_matches_a_central_difference() {
+        let laws = [
+            Friction::PAPER,
+            Friction::ViscousCoulomb {
+                viscous: 0.3,
+                coulomb: 0.5,
+                smoothing: 0.01,
+            },
+            Friction::Stribeck {
+                viscous: 0.3,
+                coulomb: 0.5,
+                static_friction: 0.8,
+                stribeck_velocity: 0.1,
+                smoothing: 0.01,
+            },
+        ];
+        for law in laws {
+            let h = 1e-7;
+            let fd = (law.torque(h) - law.torque(-h)) / (2.0 * h);
+            let rel = (fd - law.slope_at_rest()).abs() / law.slope_at_rest();
+            assert!(rel < 1e-6, "{law:?}: fd {fd} vs {}", law.slope_at_rest());
+        }
+    }
+}

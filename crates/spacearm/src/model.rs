@@ -1,0 +1,179 @@
+//! The validated, static description of a simulation: [`Model`].
+//!
+//! A `Model` is built once from a parsed [`crate::scenario::Scenario`] by [`Model::new`], which
+//! checks every parameter; after that, no step of a simulation can fail because of a bad
+//! parameter. State and intermediate results live in [`crate::Data`].
+
+use crate::base::BaseMotion;
+use crate::friction::Friction;
+use crate::loads::LoadPulse;
+
+/// One rigid link of the planar chain.
+///
+/// | symbol | field     | unit  | meaning                                                    |
+/// |--------|-----------|-------|------------------------------------------------------------|
+/// | l_i    | `length`  | m     | joint axis i to joint axis i+1 (last link: to the ender E) |
+/// | c_i    | `com`     | m     | joint axis i to the mass centre C_i, along the link        |
+/// | m_i    | `mass`    | kg    | mass                                                       |
+/// | I_i    | `inertia` | kg·m² | moment of inertia about C_i (z axis)                       |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    pub length: f64,
+    pub com: f64,
+    pub mass: f64,
+    pub inertia: f64,
+}
+
+impl Link {
+    /// A link of the paper's arm (Table 1): l = 0.15 m, c = 0.075 m, m = 2 kg, I = 0.04 kg·m².
+    pub const PAPER: Link = Link {
+        length: 0.15,
+        com: 0.075,
+        mass: 2.0,
+        inertia: 0.04,
+    };
+}
+
+/// One flexible, frictional revolute joint; joint i drives link i.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Joint {
+    /// k_i (N·m/rad), ≥ 0.
+    pub stiffness: f64,
+    /// θ_rest,i (rad): the locked position of eq. (15).
+    pub rest_angle: f64,
+    /// Friction law of the joint.
+    pub friction: Friction,
+}
+
+impl Joint {
+    /// A joint of the paper (§3.1): k = 250 N·m/rad, θ_rest = 0, friction of eq. (14).
+    pub const PAPER: Joint = Joint {
+        stiffness: 250.0,
+        rest_angle: 0.0,
+        friction: Friction::PAPER,
+    };
+}
+
+/// A free-flying target that becomes part of the last link at `time` (§2.3 of the paper).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Capture {
+    /// t_c (s).
+    pub time: f64,
+    /// m_t (kg), > 0.
+    pub mass: f64,
+    /// I_t (kg·m²) about the target's own mass centre, ≥ 0.
+    pub inertia: f64,
+    /// d (m): distance of the target's centre beyond the ender, along the last link.
+    pub offset: f64,
+    /// Target velocity before capture, world frame (m/s). `None`: the target arrives moving with
+    /// its attachment point, so joint rates are continuous; `Some`: a perfectly plastic capture
+    /// with a jump of joint rates (see [`crate::capture::plastic_capture`]).
+    pub velocity: Option<[f64; 2]>,
+    /// Target angular velocity before capture (rad/s, world z); used only with `velocity`.
+    pub angular_velocity: f64,
+}
+
+/// Integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand–Prince 8(5,3), adaptive, 7th-order dense output (the default).
+    Dop853,
+    /// Dormand–Prince 5(4), adaptive, 4th-order dense output.
+    Dopri5,
+    /// Classical 4th-order Runge–Kutta, fixed step, cubic Hermite dense output.
+    Rk4,
+}
+
+impl Method {
+    /// The method's name as written in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dop853 => "dop853",
+            Method::Dopri5 => "dopri5",
+            Method::Rk4 => "rk4",
+        }
+    }
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Solver {
+    pub method: Method,
+    /// Relative tolerance of the adaptive methods, > 0.
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive methods (rad and rad/s), > 0.
+    pub atol: f64,
+    /// RK4: the step (s). Adaptive methods: the largest step allowed (s).
+    pub step: f64,
+    /// Largest number of steps in one event-free segment.
+    pub max_steps: usize,
+}
+
+/// The static, validated description of one simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Case name (for output only).
+    pub name: String,
+    /// Links from the base outwards; N = `links.len()` ≥ 1.
+    pub links: Vec<Link>,
+    /// Joints; `joints.len()` = N.
+    pub joints: Vec<Joint>,
+    /// Prescribed base motion.
+    pub base: BaseMotion,
+    /// Ender load pulses.
+    pub loads: Vec<LoadPulse>,
+    /// Captures, sorted by time.
+    pub captures: Vec<Capture>,
+    /// θ(0) (rad).
+    pub initial_angles: Vec<f64>,
+    /// θ̇(0) (rad/s).
+    pub initial_rates: Vec<f64>,
+    /// Simulated time (s), > 0.
+    pub duration: f64,
+    /// Output sample rate (Hz): samples at t_k = k/output_rate, k = 0..=round(duration·output_rate).
+    pub output_rate: f64,
+    /// Integrator settings.
+    pub solver: Solver,
+}
+
+impl Model {
+    /// Number of links (and joints) N.
+    pub fn n(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Number of output samples.
+    pub fn sample_count(&self) -> usize {
+        (self.duration * self.output_rate).round() as usize + 1
+    }
+
+    /// The output sample times t_k = k / output_rate.
+    pub fn sample_times(&self) -> Vec<f64> {
+        (0..self.sample_count())
+            .map(|k| k as f64 / self.output_rate)
+            .collect()
+    }
+
+    /// The paper's arm (Table 1, §3.1) at rest, with no base motion and no loads.
+    pub fn paper_arm(duration: f64) -> Model {
+        Model {
+            name: "paper-arm".into(),
+            links: vec![Link::PAPER; 2],
+            joints: vec![Joint::PAPER; 2],
+            base: BaseMotion::at_rest(),
+            loads: vec![],
+            captures: vec![],
+            initial_angles: vec![0.0; 2],
+            initial_rates: vec![0.0; 2],
+            duration,
+            output_rate: 1000.0,
+            solver: Solver {
+                method: Method::Dop853,
+                rtol: 1e-9,
+                atol: 1e-12,
+                step: duration,
+                max_steps: 1_000_000,
+            },
+        }
+    }
+}
