@@ -162,7 +162,7 @@ mod tests {
             coulomb_sharpness: 1.0,
             stribeck_sharpness: 2.5,
         };
-        for &v in &[-3.0, -0.4, 0.0, 0.01, 0.7, 2.0] {
+        for v in [-3.0f64, -0.4, 0.0, 0.01, 0.7, 2.0] {
             let printed = 1.5 * v
                 + 0.2 * (1.0 - 2.0 / (1.0 + (2.0 * 1.0 * v).exp()))
                 + 0.3 * (1.0 - 2.0 / (1.0 + (2.0 * 2.5 * v).exp()));

@@ -12,7 +12,7 @@ pub fn cholesky(m: &[f64], n: usize, l: &mut [f64]) -> bool {
                 s -= l[i * n + k] * l[j * n + k];
             }
             if i == j {
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return false;
                 }
                 l[i * n + i] = s.sqrt();

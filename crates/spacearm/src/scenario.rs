@@ -252,15 +252,13 @@ fn key_path_at(source: &str, offset: usize) -> String {
                 Some(c) if !rest.is_empty() => format!("{first}[{}].{rest}", c - 1),
                 _ => name.to_string(),
             };
-        } else if here {
-            if let Some((k, _)) = t.split_once('=') {
-                let k = k.trim().trim_matches('"');
-                return if header.is_empty() {
-                    k.to_string()
-                } else {
-                    format!("{header}.{k}")
-                };
-            }
+        } else if let Some((k, _)) = t.split_once('=').filter(|_| here) {
+            let k = k.trim().trim_matches('"');
+            return if header.is_empty() {
+                k.to_string()
+            } else {
+                format!("{header}.{k}")
+            };
         }
         if here {
             return header;

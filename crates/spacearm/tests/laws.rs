@@ -1,0 +1,556 @@
+//! Physics checks that do not depend on today's output: a second algorithm, closed forms,
+//! symmetry and definiteness, energy balance, momentum balance at impact, convergence order.
+
+use proptest::prelude::*;
+use spacearm::closed_form::two_link;
+use spacearm::dynamics::{forward_with_base, rnea};
+use spacearm::{
+    BaseMotion, BaseRotation, BaseState, Capture, Data, Friction, Joint, Link, LoadPulse, Method,
+    Model, capture, kinematics, scenario, simulate,
+};
+
+/// A small deterministic generator (xorshift64*), so the tests need no RNG crate.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.next()
+    }
+}
+
+fn random_links(r: &mut Rng, n: usize) -> Vec<Link> {
+    (0..n)
+        .map(|_| {
+            let length = r.range(0.05, 0.5);
+            Link {
+                length,
+                com: length * r.range(0.1, 0.9),
+                mass: r.range(0.5, 5.0),
+                inertia: r.range(0.001, 0.1),
+            }
+        })
+        .collect()
+}
+
+fn model_with(links: Vec<Link>) -> Model {
+    let n = links.len();
+    let mut m = Model::paper_arm(1.0);
+    m.links = links;
+    m.joints = vec![Joint::PAPER; n];
+    m.initial_angles = vec![0.0; n];
+    m.initial_rates = vec![0.0; n];
+    m
+}
+
+#[test]
+fn general_algorithms_match_the_2r_closed_form() {
+    let mut r = Rng(7);
+    for _ in 0..200 {
+        let links = random_links(&mut r, 2);
+        let model = model_with(links.clone());
+        let mut d = Data::new(&model);
+        let q = [r.range(-3.0, 3.0), r.range(-3.0, 3.0)];
+        let v = [r.range(-3.0, 3.0), r.range(-3.0, 3.0)];
+        d.base = BaseState {
+            angle: r.range(-1.0, 1.0),
+            rate: r.range(-1.0, 1.0),
+            alpha: r.range(-5.0, 5.0),
+            accel_w: [r.range(-10.0, 10.0), r.range(-10.0, 10.0)],
+            velocity_w: [0.0; 2],
+        };
+        d.force_w = [r.range(-100.0, 100.0), r.range(-100.0, 100.0)];
+        d.moment = r.range(-10.0, 10.0);
+        assert!(forward_with_base(&model, &mut d, &q, &v));
+        let cf = two_link(&[links[0], links[1]], q, v, &d.base, d.force_w, d.moment);
+        // both are exact expressions of O(1)–O(100) magnitude: 1e-12 relative is round-off level
+        let tol = |x: f64| 1e-12 * x.abs().max(1.0);
+        for i in 0..2 {
+            for j in 0..2 {
+                assert!(
+                    (d.mass_matrix[i * 2 + j] - cf.mass_matrix[i][j]).abs()
+                        < tol(cf.mass_matrix[i][j])
+                );
+            }
+            assert!((d.tau_coriolis[i] - cf.tau_coriolis[i]).abs() < tol(cf.tau_coriolis[i]));
+            assert!(
+                (d.tau_base[i] - cf.tau_base[i]).abs() < tol(cf.tau_base[i]),
+                "{} {}",
+                d.tau_base[i],
+                cf.tau_base[i]
+            );
+            assert!((d.tau_load[i] - cf.tau_load[i]).abs() < tol(cf.tau_load[i]));
+        }
+    }
+}
+
+#[test]
+fn mass_matrix_equals_inverse_dynamics_columns() {
+    // M e_k = ID(θ, θ̇ = 0, θ̈ = e_k) on a base at rest (as Pinocchio's unittest/crba.cpp does)
+    let mut r = Rng(11);
+    for n in 1..=6 {
+        let links = random_links(&mut r, n);
+        let model = model_with(links.clone());
+        let mut d = Data::new(&model);
+        let q: Vec<f64> = (0..n).map(|_| r.range(-3.0, 3.0)).collect();
+        let zero = vec![0.0; n];
+        assert!(forward_with_base(&model, &mut d, &q, &zero));
+        for k in 0..n {
+            let mut e = vec![0.0; n];
+            e[k] = 1.0;
+            let (mut ac, mut wd, mut tau) = (vec![[0.0; 2]; n], vec![0.0; n], vec![0.0; n]);
+            rnea(
+                &links, &d.cos_w, &d.sin_w, &zero, &e, 0.0, 0.0, [0.0; 2], &mut ac, &mut wd,
+                &mut tau,
+            );
+            for i in 0..n {
+                assert!(
+                    (tau[i] - d.mass_matrix[i * n + k]).abs() < 1e-12,
+                    "n {n} M[{i}][{k}]"
+                );
+            }
+        }
+    }
+}
+
+proptest! {
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite(
+        seed in 1u64..u64::MAX, n in 1usize..8, base_angle in -3.0f64..3.0,
+    ) {
+        let mut r = Rng(seed);
+        let links = random_links(&mut r, n);
+        let model = model_with(links);
+        let mut d = Data::new(&model);
+        d.base.angle = base_angle;
+        let q: Vec<f64> = (0..n).map(|_| r.range(-4.0, 4.0)).collect();
+        let v = vec![0.0; n];
+        prop_assert!(forward_with_base(&model, &mut d, &q, &v), "Cholesky failed: not SPD");
+        for i in 0..n {
+            for j in 0..n {
+                prop_assert_eq!(d.mass_matrix[i * n + j], d.mass_matrix[j * n + i]);
+            }
+        }
+        // and M does not depend on the base angle
+        let m1 = d.mass_matrix.clone();
+        d.base.angle = 0.0;
+        forward_with_base(&model, &mut d, &q, &v);
+        for (a, b) in m1.iter().zip(&d.mass_matrix) {
+            prop_assert!((a - b).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn friction_only_dissipates(v in -50.0f64..50.0, a in 0.0f64..3.0, b in 0.0f64..3.0, c in 0.0f64..3.0, w in 0.01f64..10.0) {
+        let laws = [
+            Friction::StribeckTanh { viscous: a, coulomb: b, stribeck: c, coulomb_sharpness: w, stribeck_sharpness: 1.0 / w },
+            Friction::ViscousCoulomb { viscous: a, coulomb: b, smoothing: w },
+            Friction::Stribeck { viscous: a, coulomb: b, static_friction: b + c, stribeck_velocity: w, smoothing: 0.01 },
+            Friction::None,
+        ];
+        for f in laws {
+            prop_assert!(f.torque(v) * v >= 0.0, "{:?} at v = {}", f, v);
+            prop_assert_eq!(f.torque(-v), -f.torque(v));
+        }
+    }
+}
+
+/// A demanding case: base translation and rotation, two pulses (one with a moment), a capture.
+fn everything_model(method: Method) -> Model {
+    let mut m = Model::paper_arm(2.0);
+    m.base = BaseMotion {
+        velocity: [0.3, -0.1],
+        acceleration: [2.0, -3.0],
+        rotation: Some(BaseRotation {
+            rate_amplitude: 0.5,
+            frequency: 1.0,
+            phase: 0.3,
+        }),
+    };
+    m.loads = vec![
+        LoadPulse {
+            start: 0.0,
+            duration: 0.2,
+            force: [0.0, 100.0],
+            moment: 0.0,
+        },
+        LoadPulse {
+            start: 0.55,
+            duration: 0.3,
+            force: [-20.0, 10.0],
+            moment: 1.5,
+        },
+    ];
+    m.captures = vec![Capture {
+        time: 0.2,
+        mass: 1.0,
+        inertia: 0.002,
+        offset: 0.03,
+        velocity: None,
+        angular_velocity: 0.0,
+    }];
+    m.initial_rates = vec![1.0, -0.5];
+    m.solver.method = method;
+    m
+}
+
+#[test]
+fn energy_balance_holds_over_a_whole_run() {
+    // Δ(T_rel + V) = W_load + W_base − D_friction + ΔT_capture, sample by sample
+    let mut m = everything_model(Method::Dop853);
+    let loose = {
+        let s = simulate(&m).unwrap();
+        let r = s.trajectory.column("energy_residual").unwrap().to_vec();
+        r.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+    };
+    m.solver.rtol = 1e-12;
+    m.solver.atol = 1e-14;
+    let sim = simulate(&m).unwrap();
+    let tr = &sim.trajectory;
+    let res = tr.column("energy_residual").unwrap();
+    let scale: f64 = tr
+        .column("work_load")
+        .unwrap()
+        .iter()
+        .fold(0.0, |a, x| a.max(x.abs()));
+    let worst = res.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    // The residual is the integrator's, not the model's: it shrinks with the tolerance. Samples
+    // inside a piece carry the dense-output interpolation error (the quadratures are not under
+    // error control); samples on piece boundaries (0.2, 0.55, 0.85, 2 s) are step end points.
+    assert!(scale > 1.0, "the loads did work: {scale}");
+    assert!(
+        worst < 1e-8 * scale,
+        "energy residual {worst:e} J (work scale {scale} J)"
+    );
+    assert!(
+        worst < loose / 20.0,
+        "residual {worst:e} at rtol 1e-12 vs {loose:e} at 1e-9"
+    );
+    for k in [200, 550, 850, 2000] {
+        assert!(
+            res[k].abs() < 1e-12 * scale,
+            "at sample {k}: {:e} J",
+            res[k]
+        );
+    }
+    // friction only dissipates
+    let d = tr.column("friction_dissipation").unwrap();
+    assert!(d.windows(2).all(|w| w[1] >= w[0] - 1e-12));
+    // the capture added the target's relative kinetic energy, and rates stayed continuous
+    assert_eq!(sim.captures.len(), 1);
+    let c = &sim.captures[0];
+    assert_eq!(c.rates_before, c.rates_after);
+    assert!(c.kinetic_after > c.kinetic_before);
+}
+
+#[test]
+fn energy_is_conserved_without_friction_or_forcing() {
+    let mut m = Model::paper_arm(3.0);
+    m.joints = vec![
+        Joint {
+            friction: Friction::None,
+            ..Joint::PAPER
+        };
+        2
+    ];
+    m.initial_rates = vec![2.0, 2.0];
+    m.solver.rtol = 1e-12;
+    m.solver.atol = 1e-14;
+    let sim = simulate(&m).unwrap();
+    let res = sim.trajectory.column("energy_residual").unwrap();
+    let e0 = sim.trajectory.column("kinetic_energy").unwrap()[0];
+    let worst = res.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    // 15 periods at rtol 1e-12: within 1e-9 of itself anywhere (dense output included) and
+    // within 1e-12 at the final step end point
+    assert!(worst < 1e-9 * e0, "{worst:e} of {e0} J");
+    assert!(
+        res[res.len() - 1].abs() < 1e-12 * e0,
+        "final {:e}",
+        res[res.len() - 1]
+    );
+}
+
+#[test]
+fn plastic_capture_balances_the_impulse() {
+    // M⁻ (θ̇⁺ − θ̇⁻) = −J_tᵀ P − 1·ΔL_t, with P the target's momentum change and ΔL_t its
+    // angular momentum change about its centre; and the target then moves with the link.
+    let mut r = Rng(3);
+    for n in [2usize, 3, 5] {
+        let links = random_links(&mut r, n);
+        let model = model_with(links.clone());
+        let mut d = Data::new(&model);
+        let q: Vec<f64> = (0..n).map(|_| r.range(-2.0, 2.0)).collect();
+        let v: Vec<f64> = (0..n).map(|_| r.range(-2.0, 2.0)).collect();
+        d.base = BaseState {
+            angle: 0.3,
+            rate: 0.4,
+            alpha: 0.0,
+            accel_w: [0.0; 2],
+            velocity_w: [0.5, -0.2],
+        };
+        forward_with_base(&model, &mut d, &q, &v);
+        let target = Capture {
+            time: 0.0,
+            mass: 1.3,
+            inertia: 0.02,
+            offset: 0.04,
+            velocity: Some([0.7, -1.1]),
+            angular_velocity: 0.9,
+        };
+        let out = capture::plastic_capture(&mut d, &target, &v);
+        let xt = links[n - 1].length + target.offset;
+        let pt = kinematics::point_on_last_link_w(&d, xt);
+        let mut jt = vec![0.0; 2 * n];
+        kinematics::point_jacobian_world(&d, pt, &mut jt);
+        let wlink_after = d.base.rate + out.rates_after.iter().sum::<f64>();
+        let dl = target.inertia * (wlink_after - target.angular_velocity);
+        for i in 0..n {
+            let lhs: f64 = (0..n)
+                .map(|j| d.mass_matrix[i * n + j] * (out.rates_after[j] - v[j]))
+                .sum();
+            let rhs = -(jt[i] * out.target_impulse[0] + jt[n + i] * out.target_impulse[1]) - dl;
+            assert!((lhs - rhs).abs() < 1e-12, "n {n} row {i}: {lhs} vs {rhs}");
+        }
+    }
+}
+
+#[test]
+fn a_target_moving_with_the_ender_gives_no_rate_jump() {
+    let links = vec![Link::PAPER; 2];
+    let model = model_with(links.clone());
+    let mut d = Data::new(&model);
+    let (q, v) = ([0.3, -0.4], [1.2, -0.7]);
+    d.base = BaseState {
+        angle: 0.2,
+        rate: 0.5,
+        alpha: 0.0,
+        accel_w: [0.0; 2],
+        velocity_w: [3.0, 1.0],
+    };
+    forward_with_base(&model, &mut d, &q, &v);
+    let pt = kinematics::point_on_last_link_w(&d, 0.15);
+    let mut jt = vec![0.0; 4];
+    kinematics::point_jacobian_world(&d, pt, &mut jt);
+    let w = d.base.rate;
+    let vel = [
+        3.0 - w * pt[1] + jt[0] * v[0] + jt[1] * v[1],
+        1.0 + w * pt[0] + jt[2] * v[0] + jt[3] * v[1],
+    ];
+    let target = Capture {
+        time: 0.0,
+        mass: 1.0,
+        inertia: 0.01,
+        offset: 0.0,
+        velocity: Some(vel),
+        angular_velocity: w + v[0] + v[1],
+    };
+    let out = capture::plastic_capture(&mut d, &target, &v);
+    for i in 0..2 {
+        assert!((out.rates_after[i] - v[i]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn pieces_restart_exactly_at_events() {
+    // One run with a pulse on [0, 0.2) equals two runs glued at 0.2 s: the integrator never
+    // steps across the pulse's end.
+    let mut whole = Model::paper_arm(0.5);
+    whole.loads = vec![LoadPulse {
+        start: 0.0,
+        duration: 0.2,
+        force: [0.0, 100.0],
+        moment: 0.0,
+    }];
+    let a = simulate(&whole).unwrap();
+    let mut first = whole.clone();
+    first.duration = 0.2;
+    let b = simulate(&first).unwrap();
+    let tb = &b.trajectory;
+    let last = tb.len() - 1;
+    let mut second = Model::paper_arm(0.3);
+    second.initial_angles = (1..=2)
+        .map(|i| tb.column(&format!("theta{i}")).unwrap()[last])
+        .collect();
+    second.initial_rates = (1..=2)
+        .map(|i| tb.column(&format!("theta{i}_dot")).unwrap()[last])
+        .collect();
+    let c = simulate(&second).unwrap();
+    let (ya, yc) = (
+        a.trajectory.column("ender_dy").unwrap(),
+        c.trajectory.column("ender_dy").unwrap(),
+    );
+    // sample k of the second run is sample 200 + k of the whole run
+    for k in 0..yc.len() {
+        assert!(
+            (ya[200 + k] - yc[k]).abs() < 1e-13,
+            "k {k}: {} vs {}",
+            ya[200 + k],
+            yc[k]
+        );
+    }
+    // the load column switches exactly at the edge: on at 0.199 s, off at 0.2 s
+    let fy = a.trajectory.column("load_fy").unwrap();
+    assert_eq!((fy[199], fy[200]), (100.0, 0.0));
+    assert_eq!(a.stats.segments, 2);
+}
+
+fn ender_error(m: &Model, reference: &[f64]) -> f64 {
+    let s = simulate(m).unwrap();
+    let y = s.trajectory.column("ender_dy").unwrap();
+    y.iter()
+        .zip(reference)
+        .fold(0.0f64, |a, (x, r)| a.max((x - r).abs()))
+}
+
+#[test]
+fn rk4_converges_at_fourth_order() {
+    // smooth case: free vibration on a rotating base, no events
+    let mut m = Model::paper_arm(1.0);
+    m.output_rate = 100.0;
+    m.initial_rates = vec![2.0, 2.0];
+    m.base.rotation = Some(BaseRotation {
+        rate_amplitude: 0.5,
+        frequency: 1.0,
+        phase: 0.0,
+    });
+    let mut reference = m.clone();
+    reference.solver.rtol = 1e-13;
+    reference.solver.atol = 1e-15;
+    let r = simulate(&reference).unwrap();
+    let yref = r.trajectory.column("ender_dy").unwrap().to_vec();
+    m.solver.method = Method::Rk4;
+    let errs: Vec<f64> = [4e-3, 2e-3, 1e-3]
+        .iter()
+        .map(|&h| {
+            m.solver.step = h;
+            ender_error(&m, &yref)
+        })
+        .collect();
+    // samples fall on step boundaries (10 ms is a multiple of h), so no interpolation error
+    for w in errs.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (order - 4.0).abs() < 0.3,
+            "observed order {order} from {errs:?}"
+        );
+    }
+}
+
+#[test]
+fn adaptive_methods_meet_their_tolerance() {
+    // error falls with the tolerance, and DOP853 at rtol 1e-9 is within 1e-9 m of the reference
+    let mut m = Model::paper_arm(2.0);
+    m.initial_rates = vec![2.0, 2.0];
+    m.base.acceleration = [5.0, -5.0];
+    m.loads = vec![LoadPulse {
+        start: 0.0,
+        duration: 0.2,
+        force: [0.0, 100.0],
+        moment: 0.0,
+    }];
+    let mut reference = m.clone();
+    reference.solver.rtol = 1e-13;
+    reference.solver.atol = 1e-15;
+    let yref = simulate(&reference)
+        .unwrap()
+        .trajectory
+        .column("ender_dy")
+        .unwrap()
+        .to_vec();
+    for method in [Method::Dop853, Method::Dopri5] {
+        let mut prev = f64::INFINITY;
+        for rtol in [1e-6, 1e-8, 1e-10] {
+            m.solver.method = method;
+            m.solver.rtol = rtol;
+            m.solver.atol = rtol * 1e-3;
+            let e = ender_error(&m, &yref);
+            assert!(
+                e < prev,
+                "{method:?}: error {e:e} at rtol {rtol:e} not below {prev:e}"
+            );
+            prev = e;
+        }
+    }
+    m.solver.method = Method::Dop853;
+    m.solver.rtol = 1e-9;
+    m.solver.atol = 1e-12;
+    let e = ender_error(&m, &yref);
+    // global error: the default tolerances (rtol 1e-9) keep the ender within 2e-8 m over 2 s
+    assert!(e < 2e-8, "DOP853 at defaults: {e:e} m");
+}
+
+#[test]
+fn ender_velocity_and_acceleration_are_derivatives_of_the_displacement() {
+    let m = everything_model(Method::Dop853);
+    let s = simulate(&m).unwrap();
+    let tr = &s.trajectory;
+    let h = 1.0 / m.output_rate;
+    for (p, v, a) in [
+        ("ender_dx", "ender_vx", "ender_ax"),
+        ("ender_dy", "ender_vy", "ender_ay"),
+    ] {
+        let (p, v, a) = (
+            tr.column(p).unwrap(),
+            tr.column(v).unwrap(),
+            tr.column(a).unwrap(),
+        );
+        // away from events (pulses and capture at 0, 0.2, 0.55, 0.85 s)
+        for k in (1000..1900).step_by(37) {
+            let dv = (p[k + 1] - p[k - 1]) / (2.0 * h);
+            let da = (v[k + 1] - v[k - 1]) / (2.0 * h);
+            // central differences at h = 1 ms on a ~5 Hz motion: truncation ≈ (ωh)²/6 ≈ 2e-4
+            assert!(
+                (dv - v[k]).abs() < 2e-3 * v[k].abs().max(1e-3),
+                "velocity at {k}: {dv} vs {}",
+                v[k]
+            );
+            assert!(
+                (da - a[k]).abs() < 2e-3 * a[k].abs().max(1e-2),
+                "acceleration at {k}: {da} vs {}",
+                a[k]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_paper_cases_parse_and_round_trip_through_the_resolved_file() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper");
+    let mut count = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let text = std::fs::read_to_string(&p).unwrap();
+            let m = scenario::load_str(&text, &p.to_string_lossy()).unwrap();
+            let again = scenario::load_str(&m.to_toml(), "resolved.toml").unwrap();
+            assert_eq!(m, again, "{}", p.display());
+            count += 1;
+        }
+    }
+    assert!(count >= 9);
+}
+
+#[test]
+fn validation_errors_name_the_line_and_key() {
+    let src = "duration = 1.0\noutput_rate = 10.0\n[[link]]\nlength = 0.1\ncom = 0.05\nmass = -2.0\ninertia = 0.01\n[[joint]]\nstiffness = 10.0\n";
+    let e = scenario::load_str(src, "x.toml").unwrap_err();
+    assert_eq!((e.line, e.key.as_str()), (6, "link[0].mass"), "{e}");
+    assert!(e.to_string().starts_with("x.toml:6:"), "{e}");
+    let e = scenario::load_str(
+        "duration = 1.0\noutput_rate = 10.0\n[solver]\nmethod = \"euler\"\n",
+        "y.toml",
+    )
+    .unwrap_err();
+    assert_eq!((e.line, e.key.as_str()), (4, "solver.method"), "{e}");
+    let e = scenario::load_str(
+        "duration = 1.0\noutput_rate = 10.0\n[[link]]\nmasss = 1\n",
+        "z.toml",
+    )
+    .unwrap_err();
+    assert_eq!(e.line, 4, "{e}");
+    assert!(e.message.contains("masss"), "{e}");
+}
