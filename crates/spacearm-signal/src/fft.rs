@@ -90,7 +90,7 @@ impl RealFft {
 /// Applied once to amplitudes (so a sine reads its amplitude) and once to powers (so the
 /// one-sided power sums to the two-sided one).
 pub(crate) fn one_sided_factor(k: usize, nfft: usize) -> f64 {
-    if k == 0 || (nfft % 2 == 0 && k == nfft / 2) {
+    if k == 0 || (nfft.is_multiple_of(2) && k == nfft / 2) {
         1.0
     } else {
         2.0

@@ -127,12 +127,12 @@ pub fn settling_time(x: &[f64], fs: f64, tail_s: f64, band: f64) -> Result<f64, 
 ///
 /// The spectrum is [`amplitude_spectrum`] of the whole signal with a Hann window, the
 /// mean removed and no zero padding (bin width fs/n); the peaks are every interior local
-/// maximum, refined by [`find_peaks`]'s log-parabolic interpolation. Each
+/// maximum, refined by [`find_peaks`](crate::find_peaks)'s log-parabolic interpolation. Each
 /// [`Peak::amplitude`] is the interpolated peak amplitude in the unit of `x` (within
 /// 4 % of a stationary tone's amplitude; a decaying tone reads far less than its
 /// initial amplitude). Fewer than `count` peaks are returned if the spectrum has fewer maxima; if the
 /// signal has fewer tones than `count`, the list is filled with side lobes and noise, so
-/// filter by amplitude (or use [`find_peaks`] with a [`Threshold`]) when that matters.
+/// filter by amplitude (or use [`find_peaks`](crate::find_peaks) with a [`Threshold`]) when that matters.
 ///
 /// # Errors
 /// [`SignalError::EmptySignal`], [`SignalError::NonFinite`],

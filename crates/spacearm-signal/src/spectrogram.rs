@@ -74,7 +74,7 @@ pub struct Spectrogram {
     pub times_s: Vec<f64>,
     /// f_k = k·fs/nfft, k = 0, …, ⌊nfft/2⌋, in Hz.
     pub frequencies_hz: Vec<f64>,
-    /// Row-major matrix [time][frequency] of `times_s.len() × frequencies_hz.len()` cells,
+    /// Row-major matrix `[time][frequency]` of `times_s.len() × frequencies_hz.len()` cells,
     /// scaled as `scaling` says.
     pub values: Vec<f64>,
     /// The meaning and unit of `values`.
@@ -128,18 +128,14 @@ impl Spectrogram {
 /// and frequencies k·fs/nfft. With `Power` or `Density` scaling this equals
 /// `scipy.signal.spectrogram(x, fs, window, nperseg=L, noverlap, nfft, detrend,
 /// return_onesided=True, scaling='spectrum' | 'density', mode='psd')`, transposed to
-/// [time][frequency].
+/// `[time][frequency]`.
 ///
 /// # Errors
 /// [`SignalError::EmptySignal`], [`SignalError::NonFinite`],
 /// [`SignalError::InvalidSampleRate`], [`SignalError::EmptySegment`],
 /// [`SignalError::SegmentLongerThanSignal`], [`SignalError::OverlapTooLarge`],
 /// [`SignalError::NfftTooShort`].
-pub fn spectrogram(
-    x: &[f64],
-    fs: f64,
-    options: &StftOptions,
-) -> Result<Spectrogram, SignalError> {
+pub fn spectrogram(x: &[f64], fs: f64, options: &StftOptions) -> Result<Spectrogram, SignalError> {
     let plan = SegmentPlan::new(
         x,
         fs,
@@ -164,10 +160,16 @@ pub fn spectrogram(
     // one row per segment: c_k · scale · |X_k| (amplitude) or c_k · scale · |X_k|²
     let mut values = Vec::with_capacity(plan.count * n_freq);
     plan.for_each_segment(x, options.detrend, |_, bins| {
-        values.extend(bins.iter().zip(&factors).map(|(z, c)| match options.scaling {
-            SpectrogramScaling::Amplitude => c * scale * z.norm(),
-            SpectrogramScaling::Power | SpectrogramScaling::Density => c * scale * z.norm_sqr(),
-        }));
+        values.extend(
+            bins.iter()
+                .zip(&factors)
+                .map(|(z, c)| match options.scaling {
+                    SpectrogramScaling::Amplitude => c * scale * z.norm(),
+                    SpectrogramScaling::Power | SpectrogramScaling::Density => {
+                        c * scale * z.norm_sqr()
+                    }
+                }),
+        );
     });
 
     Ok(Spectrogram {

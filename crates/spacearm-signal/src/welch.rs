@@ -86,7 +86,7 @@ impl PowerSpectralDensity {
 ///
 /// with c_k = 1 at DC and (nfft even) Nyquist, 2 elsewhere, and K = 1 + ⌊(n − L)/step⌋.
 ///
-/// Parseval: for each segment Σ_k c_k|X_k|² · (1/nfft) = Σ_j (w[j](x[j] − x̄))², so
+/// Parseval: for each segment Σ_k c_k|X_k|² · (1/nfft) = Σ_j (w_j·(x_j − x̄))², so
 ///
 /// ```text
 /// Σ_k S_k · fs/nfft = (1/K) Σ_i Σ_j w[j]²(x[i·step + j] − x̄_i)² / Σ_j w[j]²

@@ -6,7 +6,9 @@ mod common;
 use std::f64::consts::PI;
 
 use common::XorShift64;
-use spacearm_signal::{Detrend, SpectrumOptions, Window, amplitude_spectrum, one_sided_frequencies};
+use spacearm_signal::{
+    Detrend, SpectrumOptions, Window, amplitude_spectrum, one_sided_frequencies,
+};
 
 /// Periodic window from its cosine-sum formula, independent of the library.
 fn window(kind: Window, n: usize) -> Vec<f64> {
@@ -21,8 +23,7 @@ fn window(kind: Window, n: usize) -> Vec<f64> {
                 Window::Hann => 0.5 - 0.5 * c(1.0),
                 Window::Hamming => 0.54 - 0.46 * c(1.0),
                 Window::FlatTop => {
-                    0.21557895 - 0.41663158 * c(1.0) + 0.277263158 * c(2.0)
-                        - 0.083578947 * c(3.0)
+                    0.21557895 - 0.41663158 * c(1.0) + 0.277263158 * c(2.0) - 0.083578947 * c(3.0)
                         + 0.006947368 * c(4.0)
                 }
             }
@@ -48,7 +49,11 @@ fn naive_amplitudes(x: &[f64], kind: Window, detrend: Detrend, nfft: usize) -> V
                 re += y * phase.cos();
                 im += y * phase.sin();
             }
-            let c = if k == 0 || (nfft % 2 == 0 && k == nfft / 2) { 1.0 } else { 2.0 };
+            let c = if k == 0 || (nfft.is_multiple_of(2) && k == nfft / 2) {
+                1.0
+            } else {
+                2.0
+            };
             c * re.hypot(im) / sum_w
         })
         .collect()
@@ -65,7 +70,11 @@ fn amplitude_spectrum_matches_naive_dft() {
         for nfft in [n, n + 13, 2 * n] {
             for kind in Window::ALL {
                 for detrend in [Detrend::None, Detrend::Constant] {
-                    let options = SpectrumOptions { window: kind, detrend, nfft: Some(nfft) };
+                    let options = SpectrumOptions {
+                        window: kind,
+                        detrend,
+                        nfft: Some(nfft),
+                    };
                     let got = amplitude_spectrum(&x, fs, &options).unwrap();
                     let want = naive_amplitudes(&x, kind, detrend, nfft);
                     assert_eq!(got.amplitudes.len(), nfft / 2 + 1);

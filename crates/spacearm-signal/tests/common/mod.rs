@@ -10,7 +10,11 @@ pub struct XorShift64(u64);
 impl XorShift64 {
     /// A generator started from `seed` (0 is replaced, since it is a fixed point).
     pub fn new(seed: u64) -> Self {
-        Self(if seed == 0 { 0x9E37_79B9_7F4A_7C15 } else { seed })
+        Self(if seed == 0 {
+            0x9E37_79B9_7F4A_7C15
+        } else {
+            seed
+        })
     }
 
     /// Next raw 64-bit state.
