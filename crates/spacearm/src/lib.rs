@@ -33,6 +33,7 @@ pub mod kinematics;
 pub mod linalg;
 pub mod loads;
 pub mod model;
+pub mod modes;
 pub mod scenario;
 pub mod simulate;
 pub mod spring;

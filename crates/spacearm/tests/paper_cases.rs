@@ -4,7 +4,10 @@
 use spacearm::{Model, scenario, simulate};
 
 fn case(name: &str) -> Model {
-    let path = format!("{}/../../scenarios/paper/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../scenarios/paper/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
     scenario::load_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap()
 }
 
@@ -20,7 +23,10 @@ fn excitation_1_cases_settle_at_zero() {
         for c in ["ender_dx", "ender_dy"] {
             let last = tail(s.trajectory.column(c).unwrap(), 1000);
             let worst = last.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            assert!(worst < 1e-5, "E1-{imp} {c}: |{c}| = {worst:e} m over the last second");
+            assert!(
+                worst < 1e-5,
+                "E1-{imp} {c}: |{c}| = {worst:e} m over the last second"
+            );
         }
     }
 }
@@ -38,7 +44,10 @@ fn static_dy(a: [f64; 2], target_mass: f64) -> f64 {
         let com2 = [j2[0] + c * p12.cos(), j2[1] + c * p12.sin()];
         let end = [j2[0] + l * p12.cos(), j2[1] + l * p12.sin()];
         let dot = |p: [f64; 2]| a[0] * p[0] + a[1] * p[1];
-        m * dot(com1) + m * dot(com2) + target_mass * dot(end) + 0.5 * k * (t[0] * t[0] + t[1] * t[1])
+        m * dot(com1)
+            + m * dot(com2)
+            + target_mass * dot(end)
+            + 0.5 * k * (t[0] * t[0] + t[1] * t[1])
     };
     let h = 1e-5;
     let grad = |t: [f64; 2]| {
@@ -79,9 +88,16 @@ fn excitation_2_settles_at_the_static_deflection() {
         let spread = y.iter().fold(0.0f64, |a, x| a.max((x - mean).abs()));
         let exact = static_dy([5.0, -5.0], target);
         // FD Newton is good to ~1e-9 m; the run has settled to well below that after 8 s
-        assert!((mean - exact).abs() < 1e-8, "E2-{imp}: {mean} m vs static {exact} m");
+        assert!(
+            (mean - exact).abs() < 1e-8,
+            "E2-{imp}: {mean} m vs static {exact} m"
+        );
         assert!(spread < 1e-8, "E2-{imp}: not settled, spread {spread:e} m");
-        assert!((exact * 1e3 - linear_mm).abs() < 0.03 * linear_mm, "E2-{imp}: {} mm", exact * 1e3);
+        assert!(
+            (exact * 1e3 - linear_mm).abs() < 0.03 * linear_mm,
+            "E2-{imp}: {} mm",
+            exact * 1e3
+        );
     }
 }
 
@@ -94,7 +110,13 @@ fn excitation_3_becomes_periodic_with_the_base_period() {
         let amp = tail(y, 1000).iter().fold(0.0f64, |a, x| a.max(x.abs()));
         // one period is 1000 samples; the transient decays as e^{−ζωt}, gone after 8 s
         let worst = (n - 1000..n).fold(0.0f64, |a, k| a.max((y[k] - y[k - 1000]).abs()));
-        assert!(amp > 1e-4, "E3-{imp}: the base rotation drives the arm ({amp} m)");
-        assert!(worst < 1e-3 * amp, "E3-{imp}: not periodic: {worst:e} vs amplitude {amp:e}");
+        assert!(
+            amp > 1e-4,
+            "E3-{imp}: the base rotation drives the arm ({amp} m)"
+        );
+        assert!(
+            worst < 1e-3 * amp,
+            "E3-{imp}: not periodic: {worst:e} vs amplitude {amp:e}"
+        );
     }
 }
