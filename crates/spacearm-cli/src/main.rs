@@ -1,1 +1,41 @@
-fn main() {}
+//! `spacearm`: the command-line tool of the spacearm simulator, and the only part of it that
+//! touches the file system.
+//!
+//! ## Exit codes
+//! - 0: success.
+//! - 1: the simulation failed ([`spacearm::SimError`]) or the output could not be written.
+//! - 2: bad input: an unreadable or invalid scenario, bad arguments (clap's usage errors too), or
+//!   an output directory that exists and is not a spacearm output.
+//!
+//! Errors are printed to stderr as `error: MESSAGE`; a scenario error's message is the core's
+//! `file:line:column: key: message`.
+
+mod cli;
+mod commands;
+mod error;
+mod output;
+mod progress;
+mod staging;
+mod summary;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+use crate::cli::{Cli, Command};
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Run(args) => commands::run::run(args),
+        Command::Paper(args) => commands::paper::paper(args),
+        Command::Check(args) => commands::check::check(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            commands::note(&format!("error: {e}"));
+            ExitCode::from(e.kind.exit_code())
+        }
+    }
+}

@@ -29,6 +29,22 @@ pub enum ModelError {
 }
 
 impl ModelError {
+    /// What is wrong, without the key (for messages that name the key already).
+    pub fn detail(&self) -> String {
+        match self {
+            ModelError::NonPositive { value, .. } => format!("must be positive, got {value}"),
+            ModelError::Negative { value, .. } => format!("must not be negative, got {value}"),
+            ModelError::NonFinite { value, .. } => format!("must be a finite number, got {value}"),
+            ModelError::WrongLength { expected, got, .. } => {
+                format!("must have {expected} elements (one per link), got {got}")
+            }
+            ModelError::OutsideInterval {
+                value, duration, ..
+            } => format!("{value} s is outside the simulated interval [0, {duration}] s"),
+            ModelError::Invalid { message, .. } => message.clone(),
+        }
+    }
+
     /// The key path the error is about.
     pub fn key(&self) -> &str {
         match self {

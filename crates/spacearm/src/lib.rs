@@ -21,6 +21,9 @@
 //!   minus its zero position (Σ l_i, 0).
 //! - The base acceleration a is the acceleration of O in W (the inertial force on a link is −m a).
 
+/// The version of this library.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 pub mod base;
 pub mod capture;
 pub mod closed_form;

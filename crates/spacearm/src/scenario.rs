@@ -194,10 +194,34 @@ pub fn load_str(source: &str, file: &str) -> Result<Model, ScenarioError> {
 /// Parse a scenario without validating it.
 pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
     toml::from_str::<Scenario>(source).map_err(|e| {
-        let offset = e.span().map(|s| s.start).unwrap_or(0);
-        let (line, column) = line_col(source, offset);
-        let key = key_path_at(source, offset);
         let message = e.message().trim().replace('\n', " ");
+        // a field missing from the top level has no better place than the document itself
+        let missing = message
+            .strip_prefix("missing field `")
+            .and_then(|r| r.split('`').next())
+            .map(str::to_string);
+        let span = e
+            .span()
+            .filter(|s| !(s.start == 0 && s.end >= source.len()));
+        let (line, column, key) = match (span, missing) {
+            (Some(s), Some(field)) => {
+                // the span is the table that lacks the field
+                let (l, c) = line_col(source, s.start);
+                let table = table_path_at(source, s.start);
+                let key = if table.is_empty() {
+                    field
+                } else {
+                    format!("{table}.{field}")
+                };
+                (l, c, key)
+            }
+            (Some(s), None) => {
+                let (l, c) = line_col(source, s.start);
+                (l, c, key_path_at(source, s.start))
+            }
+            (None, Some(field)) => (1, 1, field),
+            (None, None) => (1, 1, String::new()),
+        };
         ScenarioError {
             file: file.into(),
             line,
@@ -218,7 +242,7 @@ fn locate(source: &str, file: &str, e: ModelError) -> ScenarioError {
         line,
         column,
         key,
-        message: e.to_string(),
+        message: e.detail(),
     }
 }
 
@@ -233,6 +257,15 @@ fn line_col(source: &str, offset: usize) -> (usize, usize) {
 
 /// The key path (`link[1].mass`) of the key written on the line that holds byte `offset`.
 fn key_path_at(source: &str, offset: usize) -> String {
+    path_at(source, offset, true)
+}
+
+/// The path of the table (`link[1]`, empty for the top level) that holds byte `offset`.
+fn table_path_at(source: &str, offset: usize) -> String {
+    path_at(source, offset, false)
+}
+
+fn path_at(source: &str, offset: usize, with_key: bool) -> String {
     let mut header = String::new();
     let mut counts: std::collections::HashMap<String, usize> = Default::default();
     let mut pos = 0;
@@ -252,7 +285,7 @@ fn key_path_at(source: &str, offset: usize) -> String {
                 Some(c) if !rest.is_empty() => format!("{first}[{}].{rest}", c - 1),
                 _ => name.to_string(),
             };
-        } else if let Some((k, _)) = t.split_once('=').filter(|_| here) {
+        } else if let Some((k, _)) = t.split_once('=').filter(|_| here && with_key) {
             let k = k.trim().trim_matches('"');
             return if header.is_empty() {
                 k.to_string()
@@ -279,7 +312,9 @@ fn span_of(source: &str, key: &str) -> Option<usize> {
             Some((n, i)) => (n, i.trim_end_matches(']').parse::<usize>().ok()),
             None => (part, None),
         };
-        let value = table.get(name)?;
+        let Some(value) = table.get(name) else {
+            return best;
+        };
         best = Some(value.span().start);
         let value = match (index, value.get_ref().as_array()) {
             (Some(i), Some(arr)) => {

@@ -16,7 +16,6 @@ use std::cell::RefCell;
 use differential_equations::interpolate::Interpolation;
 use differential_equations::ode::OrdinaryNumericalMethod;
 use differential_equations::prelude::*;
-use differential_equations::solout::TEvalSolout;
 
 use crate::capture;
 use crate::data::Data;
@@ -173,8 +172,9 @@ pub fn simulate(model: &Model) -> Result<Simulation, SimError> {
     simulate_with_progress(model, &mut |_| true)
 }
 
-/// Simulate `model`, calling `progress(t)` after each event-free piece with the simulated time
-/// reached; returning `false` from it cancels the run with [`SimError::Cancelled`].
+/// Simulate `model`, calling `progress(t)` with the simulated time reached, about 200 times per
+/// run and at the end of each event-free piece; returning `false` from it cancels the run with
+/// [`SimError::Cancelled`].
 pub fn simulate_with_progress(
     model: &Model,
     progress: &mut dyn FnMut(f64) -> bool,
@@ -262,7 +262,20 @@ pub fn simulate_with_progress(
             .count();
         let mut points: Vec<f64> = times[k..k_end].to_vec();
         points.push(tb);
-        let sol = integrate(model, &rhs, ta, tb, &y, &points)?;
+        let mut solout = GridSolout {
+            points,
+            next: 0,
+            progress: &mut *progress,
+            cancelled: false,
+            last_report: ta,
+            report_every: model.duration / 200.0,
+        };
+        let sol = integrate(model, &rhs, ta, tb, &y, &mut solout)?;
+        if solout.cancelled {
+            return Err(SimError::Cancelled {
+                time: solout.last_report,
+            });
+        }
         {
             let d = rhs.data.borrow();
             if let Some((time, field)) = d.nonfinite {
@@ -397,7 +410,7 @@ fn integrate(
     ta: f64,
     tb: f64,
     y0: &[f64],
-    points: &[f64],
+    solout: &mut GridSolout<'_>,
 ) -> Result<Solution<f64, Vec<f64>>, SimError> {
     let s = &model.solver;
     let n = model.n();
@@ -416,7 +429,7 @@ fn integrate(
             ta,
             tb,
             y0,
-            points,
+            solout,
             s.max_steps,
         ),
         Method::Dopri5 => run(
@@ -429,7 +442,7 @@ fn integrate(
             ta,
             tb,
             y0,
-            points,
+            solout,
             s.max_steps,
         ),
         Method::Rk4 => {
@@ -447,7 +460,7 @@ fn integrate(
                 ta,
                 tb,
                 y0,
-                points,
+                solout,
                 s.max_steps,
             )
         }
@@ -460,13 +473,12 @@ fn run<M>(
     ta: f64,
     tb: f64,
     y0: &[f64],
-    points: &[f64],
+    solout: &mut GridSolout<'_>,
     max_steps: usize,
 ) -> Result<Solution<f64, Vec<f64>>, SimError>
 where
     M: OrdinaryNumericalMethod<f64, Vec<f64>> + Interpolation<f64, Vec<f64>>,
 {
-    let solout = TEvalSolout::new(points, ta, tb);
     IVP::ode(rhs, ta, tb, y0.to_vec())
         .method(method)
         .solout(solout)
@@ -483,4 +495,60 @@ where
                 message: format!("{other:?}"),
             },
         })
+}
+
+/// Output onto the sample grid of one piece, with progress reports and cancellation.
+///
+/// `points` are sorted, within [ta, tb]; each is taken from the step that contains it: the step's
+/// end point exactly when it falls there, the method's dense output otherwise.
+struct GridSolout<'p> {
+    points: Vec<f64>,
+    next: usize,
+    progress: &'p mut dyn FnMut(f64) -> bool,
+    cancelled: bool,
+    last_report: f64,
+    report_every: f64,
+}
+
+impl Solout<f64, Vec<f64>> for &mut GridSolout<'_> {
+    fn solout<I>(
+        &mut self,
+        t_curr: f64,
+        t_prev: f64,
+        y_curr: &Vec<f64>,
+        _y_prev: &Vec<f64>,
+        interpolator: &mut I,
+        solution: &mut Solution<f64, Vec<f64>>,
+    ) -> ControlFlag<f64, Vec<f64>>
+    where
+        I: Interpolation<f64, Vec<f64>> + ?Sized,
+    {
+        while let Some(&t) = self.points.get(self.next) {
+            let in_step = (t == t_prev && self.next == 0) || (t > t_prev && t <= t_curr);
+            if !in_step {
+                if t > t_curr {
+                    break;
+                }
+                self.next += 1;
+                continue;
+            }
+            if t == t_curr {
+                solution.push(t, y_curr.clone());
+            } else {
+                match interpolator.interpolate(t) {
+                    Ok(y) => solution.push(t, y),
+                    Err(_) => return ControlFlag::Terminate,
+                }
+            }
+            self.next += 1;
+        }
+        if t_curr - self.last_report >= self.report_every {
+            self.last_report = t_curr;
+            if !(self.progress)(t_curr) {
+                self.cancelled = true;
+                return ControlFlag::Terminate;
+            }
+        }
+        ControlFlag::Continue
+    }
 }

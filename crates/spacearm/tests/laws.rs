@@ -554,3 +554,40 @@ fn validation_errors_name_the_line_and_key() {
     assert_eq!(e.line, 4, "{e}");
     assert!(e.message.contains("masss"), "{e}");
 }
+
+#[test]
+fn missing_keys_are_located() {
+    // a missing friction coefficient points at its [joint.friction] table
+    let src = "duration = 1.0\noutput_rate = 10.0\n[[link]]\nlength = 0.1\ncom = 0.05\nmass = 1.0\ninertia = 0.01\n[[joint]]\nstiffness = 10.0\n[joint.friction]\nmodel = \"stribeck\"\ncoulomb = 0.1\nstribeck_velocity = 0.1\n";
+    let e = scenario::load_str(src, "f.toml").unwrap_err();
+    assert_eq!(e.key, "joint[0].friction.static_friction", "{e}");
+    assert!(e.line >= 10, "{e}");
+    // a missing top-level key is named as such
+    let e = scenario::load_str("output_rate = 10.0\n", "g.toml").unwrap_err();
+    assert_eq!(e.key, "duration", "{e}");
+    // the key is printed once
+    let e = scenario::load_str("duration = 1e6\noutput_rate = 1e6\n", "h.toml").unwrap_err();
+    assert!(!e.to_string().contains("output_rate: output_rate"), "{e}");
+}
+
+#[test]
+fn a_run_can_be_cancelled_from_the_progress_callback() {
+    let mut m = Model::paper_arm(8.0);
+    m.base.rotation = Some(BaseRotation {
+        rate_amplitude: 0.5,
+        frequency: 1.0,
+        phase: 0.0,
+    });
+    let mut calls = 0;
+    let r = spacearm::simulate_with_progress(&m, &mut |t| {
+        calls += 1;
+        t < 2.0
+    });
+    match r {
+        Err(spacearm::SimError::Cancelled { time }) => {
+            assert!((2.0..2.5).contains(&time), "{time}")
+        }
+        other => panic!("expected cancellation, got {other:?}"),
+    }
+    assert!(calls > 10, "progress is reported often: {calls}");
+}

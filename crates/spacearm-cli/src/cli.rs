@@ -1,0 +1,85 @@
+//! Command-line arguments (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Simulate a planar N-link space manipulator with flexible, frictional joints on a moving
+/// spacecraft base.
+///
+/// A scenario file (TOML) describes one simulation: the arm, its joints, the base motion, ender
+/// load pulses and target captures. `run` simulates one scenario, `paper` all the cases of the
+/// paper, and `check` validates a scenario without running it. Exit codes: 0 success, 1
+/// simulation or output failure, 2 bad input (scenario, arguments or output directory).
+#[derive(Debug, Parser)]
+#[command(name = "spacearm", version, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    Run(RunArgs),
+    Paper(PaperArgs),
+    Check(CheckArgs),
+}
+
+/// Simulate one scenario and write its output directory.
+///
+/// Reads SCENARIO, validates it, simulates it and writes into DIR: `timeseries.csv` (one row per
+/// output sample, every signal of the simulation, shortest round-trip decimals), `summary.json`
+/// (peaks, final values, solver statistics, captures, energy balance) and `scenario.toml` (the
+/// resolved scenario, every default filled in). The output is built in a temporary sibling
+/// `DIR.tmp-<pid>` and renamed into place, so DIR is either the complete new output or left as
+/// it was. An existing DIR is replaced only if it is empty or a previous spacearm output (it holds
+/// `summary.json` or `index.json`); anything else is refused with exit code 2.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The scenario file (TOML).
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+    /// The output directory (created or replaced).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print nothing but errors: no progress bar and no final message.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Simulate every case of the paper (or of any scenario directory) into one output directory.
+///
+/// Runs every `*.toml` of the scenario directory, sorted by file name and in parallel, and writes
+/// each into `DIR/<case name>/` exactly as `run` would, plus `DIR/index.json` listing the cases
+/// with their peak and final ender displacements. The output does not depend on the number of
+/// threads (except the measured `wall_time_s`). DIR is replaced as a whole and only on success:
+/// if any case fails, nothing is written and the exit code is that case's. At the end a table
+/// of the cases is printed to stdout.
+#[derive(Debug, clap::Args)]
+pub struct PaperArgs {
+    /// The output directory (created or replaced).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The directory of scenario files [default: ./scenarios/paper if it exists, else the
+    /// paper's cases shipped with the source].
+    #[arg(long, value_name = "SCENARIO_DIR")]
+    pub scenarios: Option<PathBuf>,
+    /// Number of cases simulated at the same time [default: the number of available cores].
+    #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Print nothing but errors: no progress bar, no table and no final message.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Validate a scenario without simulating it.
+///
+/// Parses SCENARIO and builds the model, checking every parameter, then prints
+/// `ok: NAME (N links, DURATION s, K samples)`. An invalid scenario prints
+/// `error: FILE:LINE:COLUMN: KEY: MESSAGE` to stderr and exits with code 2.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The scenario file (TOML).
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+}

@@ -1,0 +1,21 @@
+//! `spacearm check SCENARIO.toml`: validate without simulating.
+
+use std::io::Write;
+
+use crate::cli::CheckArgs;
+use crate::error::{CliResult, ResultExt};
+
+/// Print `ok: NAME (N links, DURATION s, K samples)` for a valid scenario.
+pub fn check(args: &CheckArgs) -> CliResult<()> {
+    let model = super::load_scenario(&args.scenario)?;
+    writeln!(
+        std::io::stdout(),
+        "ok: {} ({} link{}, {} s, {} samples)",
+        model.name,
+        model.n(),
+        if model.n() == 1 { "" } else { "s" },
+        model.duration,
+        model.sample_count()
+    )
+    .failure()
+}

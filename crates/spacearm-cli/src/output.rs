@@ -1,0 +1,87 @@
+//! The files of one case's output directory.
+//!
+//! | file             | content                                                          |
+//! |------------------|------------------------------------------------------------------|
+//! | `timeseries.csv` | header = the trajectory's column names; one row per output sample |
+//! | `summary.json`   | [`crate::summary::Summary`], pretty-printed                       |
+//! | `scenario.toml`  | the resolved scenario ([`Model::to_toml`]), every default filled in |
+//!
+//! Numbers in the CSV are Rust's `{}` Display of f64: the shortest decimal that reads back to
+//! the same bits, so the file is exact and the same on every machine.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use spacearm::Model;
+use spacearm::simulate::{Simulation, Trajectory};
+
+use crate::error::{CliResult, ResultExt};
+use crate::summary::{Summary, summarize};
+
+/// Name of the time series file.
+pub const TIMESERIES: &str = "timeseries.csv";
+/// Name of the summary file; its presence marks a directory as a spacearm case output.
+pub const SUMMARY: &str = "summary.json";
+/// Name of the resolved scenario file.
+pub const SCENARIO: &str = "scenario.toml";
+
+/// Write the three files of one case into the existing directory `dir` and return the summary.
+///
+/// `input` is the scenario file as given by the user (for the comment in `scenario.toml`);
+/// `wall_time_s` the measured duration of the simulation. Errors are output failures (exit 1).
+pub fn write_case(
+    dir: &Path,
+    model: &Model,
+    input: &Path,
+    sim: &Simulation,
+    wall_time_s: f64,
+) -> CliResult<Summary> {
+    let summary = summarize(model, sim, wall_time_s).failure()?;
+    write_timeseries(&dir.join(TIMESERIES), &sim.trajectory).failure()?;
+    write_json(&dir.join(SUMMARY), &summary).failure()?;
+    write_resolved_scenario(&dir.join(SCENARIO), model, input).failure()?;
+    Ok(summary)
+}
+
+/// Write `traj` as CSV: the header, then one row per sample.
+pub fn write_timeseries(path: &Path, traj: &Trajectory) -> Result<()> {
+    let write = || -> std::io::Result<()> {
+        let mut w = BufWriter::with_capacity(1 << 16, File::create(path)?);
+        w.write_all(traj.names.join(",").as_bytes())?;
+        w.write_all(b"\n")?;
+        for k in 0..traj.len() {
+            for (i, col) in traj.columns.iter().enumerate() {
+                if i > 0 {
+                    w.write_all(b",")?;
+                }
+                write!(w, "{}", col[k])?;
+            }
+            w.write_all(b"\n")?;
+        }
+        w.flush()
+    };
+    write().with_context(|| format!("cannot write `{}`", path.display()))
+}
+
+/// Write `value` as pretty JSON followed by a newline.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value)
+        .with_context(|| format!("cannot serialize `{}`", path.display()))?;
+    text.push('\n');
+    std::fs::write(path, text).with_context(|| format!("cannot write `{}`", path.display()))
+}
+
+/// Write the resolved scenario, preceded by a comment naming where it came from.
+pub fn write_resolved_scenario(path: &Path, model: &Model, input: &Path) -> Result<()> {
+    let text = format!(
+        "# Resolved by spacearm {} from {}: every default is filled in.\n{}",
+        crate::summary::SPACEARM_VERSION,
+        // a path with a line break must not end the comment
+        input.display().to_string().replace(['\n', '\r'], " "),
+        model.to_toml()
+    );
+    std::fs::write(path, text).with_context(|| format!("cannot write `{}`", path.display()))
+}

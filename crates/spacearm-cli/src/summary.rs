@@ -1,0 +1,194 @@
+//! `summary.json`: the scalar results of one simulation.
+//!
+//! [`summarize`] builds a [`Summary`] from a model and its simulation; the JSON keys are the
+//! field names, in declaration order. To add a group of results (such as response metrics), add
+//! a field to [`Summary`] and fill it in [`summarize`].
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use spacearm::Model;
+use spacearm::simulate::{CaptureRecord, Simulation, Trajectory};
+
+/// The version written into every summary (the workspace version, shared by the core).
+pub const SPACEARM_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Case name.
+    pub name: String,
+    /// Version of spacearm that wrote the file.
+    pub spacearm_version: String,
+    /// Number of links N.
+    pub n_links: usize,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Output sample rate (Hz).
+    pub output_rate: f64,
+    /// Number of output samples (rows of `timeseries.csv`).
+    pub samples: usize,
+    /// Ender displacement along the base x axis (m).
+    pub ender_dx: PeakFinal,
+    /// Ender displacement along the base y axis (m).
+    pub ender_dy: PeakFinal,
+    /// Integrator settings and statistics.
+    pub solver: SolverSummary,
+    /// One entry per capture, in time order.
+    pub captures: Vec<CaptureSummary>,
+    /// Energy bookkeeping (J).
+    pub energy: EnergySummary,
+    /// Wall-clock time of the simulation (s); the only value that differs between two runs.
+    pub wall_time_s: f64,
+}
+
+/// Peak magnitude and final value of a signal.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PeakFinal {
+    /// max_k |x_k|.
+    pub peak_abs: f64,
+    /// x at the last sample.
+    #[serde(rename = "final")]
+    pub last: f64,
+}
+
+impl PeakFinal {
+    /// Peak magnitude and last value of `x` (NaN for an empty signal).
+    pub fn of(x: &[f64]) -> PeakFinal {
+        PeakFinal {
+            peak_abs: peak_abs(x),
+            last: x.last().copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
+/// `solver`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverSummary {
+    pub method: String,
+    pub rtol: f64,
+    pub atol: f64,
+    pub accepted_steps: usize,
+    pub rejected_steps: usize,
+    pub function_evaluations: usize,
+    pub segments: usize,
+}
+
+/// `captures[i]`: what happened at one capture.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaptureSummary {
+    /// t_c (s).
+    pub time: f64,
+    /// θ̇ just before and just after (rad/s).
+    pub rates_before: Vec<f64>,
+    pub rates_after: Vec<f64>,
+    /// Kinetic energy relative to the base, just before and just after (J).
+    pub kinetic_before: f64,
+    pub kinetic_after: f64,
+    /// Impulse received by the target, world frame (N·s).
+    pub target_impulse: [f64; 2],
+}
+
+impl From<&CaptureRecord> for CaptureSummary {
+    fn from(c: &CaptureRecord) -> CaptureSummary {
+        CaptureSummary {
+            time: c.time,
+            rates_before: c.rates_before.clone(),
+            rates_after: c.rates_after.clone(),
+            kinetic_before: c.kinetic_before,
+            kinetic_after: c.kinetic_after,
+            target_impulse: c.target_impulse,
+        }
+    }
+}
+
+/// `energy`: the terms of the energy balance at the last sample, and how well it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EnergySummary {
+    /// max_k |energy_residual_k| (J).
+    pub max_abs_residual: f64,
+    /// Kinetic energy relative to the base (J).
+    pub final_kinetic: f64,
+    /// Spring energy (J).
+    pub final_spring: f64,
+    /// Work of the ender loads (J).
+    pub work_load: f64,
+    /// Work of the base's inertial forces (J).
+    pub work_base: f64,
+    /// Energy dissipated by joint friction (J).
+    pub friction_dissipation: f64,
+    /// Kinetic energy change at captures (J).
+    pub capture_energy: f64,
+}
+
+/// Build the summary of `sim`, a simulation of `model` that took `wall_time_s` seconds.
+///
+/// Fails only if the trajectory lacks one of the columns it reads (a core/CLI mismatch).
+pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Summary> {
+    let traj = &sim.trajectory;
+    let last = |name: &str| column(traj, name).map(|c| c.last().copied().unwrap_or(f64::NAN));
+    let s = &model.solver;
+    Ok(Summary {
+        name: model.name.clone(),
+        spacearm_version: SPACEARM_VERSION.into(),
+        n_links: model.n(),
+        duration: model.duration,
+        output_rate: model.output_rate,
+        samples: traj.len(),
+        ender_dx: PeakFinal::of(column(traj, "ender_dx")?),
+        ender_dy: PeakFinal::of(column(traj, "ender_dy")?),
+        solver: SolverSummary {
+            method: s.method.name().into(),
+            rtol: s.rtol,
+            atol: s.atol,
+            accepted_steps: sim.stats.accepted_steps,
+            rejected_steps: sim.stats.rejected_steps,
+            function_evaluations: sim.stats.function_evaluations,
+            segments: sim.stats.segments,
+        },
+        captures: sim.captures.iter().map(CaptureSummary::from).collect(),
+        energy: EnergySummary {
+            max_abs_residual: peak_abs(column(traj, "energy_residual")?),
+            final_kinetic: last("kinetic_energy")?,
+            final_spring: last("spring_energy")?,
+            work_load: last("work_load")?,
+            work_base: last("work_base")?,
+            friction_dissipation: last("friction_dissipation")?,
+            capture_energy: last("capture_energy")?,
+        },
+        wall_time_s,
+    })
+}
+
+/// The column `name` of `traj`, or an error naming it.
+pub fn column<'a>(traj: &'a Trajectory, name: &str) -> Result<&'a [f64]> {
+    traj.column(name)
+        .with_context(|| format!("the trajectory has no column `{name}`"))
+}
+
+/// max |x| (NaN if any x is NaN, 0 for an empty signal).
+fn peak_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0_f64, |m, &v| {
+        if v.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(v.abs())
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peak_and_final_of_a_signal() {
+        let p = PeakFinal::of(&[0.0, -3.0, 2.0, 1.0]);
+        assert_eq!(p.peak_abs, 3.0);
+        assert_eq!(p.last, 1.0);
+    }
+
+    #[test]
+    fn peak_of_a_signal_with_nan_is_nan() {
+        assert!(peak_abs(&[1.0, f64::NAN, 2.0]).is_nan());
+    }
+}

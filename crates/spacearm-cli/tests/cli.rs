@@ -1,0 +1,965 @@
+//! End-to-end tests of the `spacearm` binary: output files, determinism, atomic replacement of
+//! the output directory, and one test per class of bad input (exit code, file, line and key).
+//!
+//! Simulations are kept short (0.5 s at 100 Hz) so the whole file runs in a few seconds.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+/// A small valid 2-link scenario: a force pulse and a capture, so every part of the summary is
+/// filled. Line numbers of the bad-input tests are found by text, not counted by hand.
+const SMALL: &str = r#"name = "small"
+duration = 0.5
+output_rate = 100.0
+
+[solver]
+method = "dop853"
+rtol = 1e-8
+atol = 1e-10
+
+[[link]]
+length = 0.15
+com = 0.075
+mass = 2.0
+inertia = 0.04
+
+[[link]]
+length = 0.15
+com = 0.075
+mass = 2.0
+inertia = 0.04
+
+[[joint]]
+stiffness = 250.0
+
+[joint.friction]
+model = "stribeck-tanh"
+viscous = 1.5
+coulomb = 0.2
+
+[[joint]]
+stiffness = 250.0
+
+[initial]
+angles = [0.0, 0.0]
+rates = [0.5, -0.5]
+
+[[load]]
+start = 0.0
+duration = 0.1
+force = [0.0, 100.0]
+
+[[capture]]
+time = 0.1
+mass = 1.0
+"#;
+
+fn spacearm() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spacearm"))
+}
+
+fn run(args: &[&str]) -> Output {
+    spacearm()
+        .args(args)
+        .output()
+        .expect("the spacearm binary starts")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write test scenario");
+    p
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("temp paths are UTF-8")
+}
+
+/// `SMALL` with `from` replaced by `to` (which must occur exactly once).
+fn small_with(from: &str, to: &str) -> String {
+    assert_eq!(SMALL.matches(from).count(), 1, "`{from}` must occur once");
+    SMALL.replacen(from, to, 1)
+}
+
+/// 1-based number of the only line of `text` that contains `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    let lines: Vec<usize> = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.contains(needle))
+        .map(|(i, _)| i + 1)
+        .collect();
+    assert_eq!(lines.len(), 1, "`{needle}` must be on exactly one line");
+    lines[0]
+}
+
+/// Names of the entries of `dir`, sorted.
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .expect("read dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// The summary without its only run-dependent value.
+fn summary_without_wall_time(path: &Path) -> Value {
+    let mut v: Value = serde_json::from_slice(&std::fs::read(path).expect("read summary"))
+        .expect("summary.json is JSON");
+    v.as_object_mut()
+        .expect("summary is an object")
+        .remove("wall_time_s")
+        .expect("summary has wall_time_s");
+    v
+}
+
+/// Every file under `dir`, relative path and bytes, sorted; summaries without `wall_time_s`.
+fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+        for name in entries(dir) {
+            let p = dir.join(&name);
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                let rel = p
+                    .strip_prefix(root)
+                    .expect("under root")
+                    .display()
+                    .to_string();
+                let bytes = if name == "summary.json" {
+                    summary_without_wall_time(&p).to_string().into_bytes()
+                } else {
+                    std::fs::read(&p).expect("read file")
+                };
+                out.push((rel, bytes));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// No `DIR.tmp-*` or `DIR.old-*` sibling is left in `parent`.
+fn assert_no_leftovers(parent: &Path) {
+    let left: Vec<String> = entries(parent)
+        .into_iter()
+        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// run
+
+#[test]
+fn run_writes_timeseries_summary_and_resolved_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "small.toml", SMALL);
+    let out = tmp.path().join("out");
+    let o = run(&["run", s(&scenario), "--out", s(&out)]);
+    assert!(o.status.success(), "stderr: {}", stderr(&o));
+    assert_eq!(
+        entries(&out),
+        ["scenario.toml", "summary.json", "timeseries.csv"]
+    );
+    // the one-line final message names the case and the directory
+    let err = stderr(&o);
+    assert!(err.starts_with("small: 51 samples, "), "stderr: {err}");
+    assert!(err.trim_end().ends_with(&format!("-> {}", out.display())));
+
+    // CSV: the core's columns in order, one row per sample, every value a finite f64
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header[..7],
+        [
+            "t",
+            "theta1",
+            "theta2",
+            "theta1_dot",
+            "theta2_dot",
+            "ender_dx",
+            "ender_dy"
+        ]
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert!(rows.iter().flatten().all(|x| x.is_finite()));
+    // t_k = k / output_rate
+    assert_eq!(rows[0][0], 0.0);
+    assert_eq!(rows[50][0], 0.5);
+
+    // summary.json: every documented key, and values that agree with the CSV
+    let sum: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "name",
+        "spacearm_version",
+        "n_links",
+        "duration",
+        "output_rate",
+        "samples",
+        "ender_dx",
+        "ender_dy",
+        "solver",
+        "captures",
+        "energy",
+        "wall_time_s",
+    ] {
+        assert!(sum.get(k).is_some(), "summary has no `{k}`");
+    }
+    for k in ["peak_abs", "final"] {
+        assert!(sum["ender_dx"][k].is_f64() && sum["ender_dy"][k].is_f64());
+    }
+    for k in [
+        "method",
+        "rtol",
+        "atol",
+        "accepted_steps",
+        "rejected_steps",
+        "function_evaluations",
+        "segments",
+    ] {
+        assert!(
+            sum["solver"].get(k).is_some(),
+            "summary.solver has no `{k}`"
+        );
+    }
+    for k in [
+        "max_abs_residual",
+        "final_kinetic",
+        "final_spring",
+        "work_load",
+        "work_base",
+        "friction_dissipation",
+        "capture_energy",
+    ] {
+        assert!(sum["energy"][k].is_f64(), "summary.energy has no `{k}`");
+    }
+    let captures = sum["captures"].as_array().unwrap();
+    assert_eq!(captures.len(), 1);
+    for k in [
+        "time",
+        "rates_before",
+        "rates_after",
+        "kinetic_before",
+        "kinetic_after",
+        "target_impulse",
+    ] {
+        assert!(
+            captures[0].get(k).is_some(),
+            "summary.captures[0] has no `{k}`"
+        );
+    }
+    assert_eq!(sum["name"], "small");
+    assert_eq!(sum["n_links"], 2);
+    assert_eq!(sum["samples"].as_u64(), Some(rows.len() as u64));
+    assert_eq!(sum["solver"]["method"], "dop853");
+    let dy = header.iter().position(|&h| h == "ender_dy").unwrap();
+    let peak_dy = rows.iter().map(|r| r[dy].abs()).fold(0.0, f64::max);
+    assert_eq!(sum["ender_dy"]["peak_abs"].as_f64(), Some(peak_dy));
+    assert_eq!(sum["ender_dy"]["final"].as_f64(), Some(rows[50][dy]));
+
+    // scenario.toml: a comment naming the input, then a scenario that validates
+    let resolved = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
+    let first = resolved.lines().next().unwrap();
+    assert!(
+        first.starts_with("# ") && first.contains(s(&scenario)),
+        "{first}"
+    );
+    let o = run(&["check", s(&out.join("scenario.toml"))]);
+    assert!(o.status.success(), "stderr: {}", stderr(&o));
+    assert_eq!(stdout(&o), "ok: small (2 links, 0.5 s, 51 samples)\n");
+}
+
+#[test]
+fn rerunning_the_resolved_scenario_gives_the_same_timeseries() {
+    // scenario.toml fills every default, so it reproduces the run bit for bit
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "small.toml", SMALL);
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    assert!(
+        run(&["run", "-q", s(&scenario), "--out", s(&a)])
+            .status
+            .success()
+    );
+    let resolved = a.join("scenario.toml");
+    assert!(
+        run(&["run", "-q", s(&resolved), "--out", s(&b)])
+            .status
+            .success()
+    );
+    assert_eq!(
+        std::fs::read(a.join("timeseries.csv")).unwrap(),
+        std::fs::read(b.join("timeseries.csv")).unwrap()
+    );
+}
+
+#[test]
+fn run_twice_gives_byte_identical_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "small.toml", SMALL);
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    assert!(
+        run(&["run", "-q", s(&scenario), "--out", s(&a)])
+            .status
+            .success()
+    );
+    assert!(
+        run(&["run", "-q", s(&scenario), "--out", s(&b)])
+            .status
+            .success()
+    );
+    assert_eq!(
+        std::fs::read(a.join("timeseries.csv")).unwrap(),
+        std::fs::read(b.join("timeseries.csv")).unwrap()
+    );
+    assert_eq!(
+        summary_without_wall_time(&a.join("summary.json")),
+        summary_without_wall_time(&b.join("summary.json"))
+    );
+}
+
+#[test]
+fn run_quiet_prints_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "small.toml", SMALL);
+    let o = run(&[
+        "run",
+        "--quiet",
+        s(&scenario),
+        "--out",
+        s(&tmp.path().join("o")),
+    ]);
+    assert!(o.status.success());
+    assert!(o.stdout.is_empty() && o.stderr.is_empty(), "{}", stderr(&o));
+}
+
+#[test]
+fn run_replaces_a_previous_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let first = write(tmp.path(), "first.toml", SMALL);
+    let second = write(
+        tmp.path(),
+        "second.toml",
+        &small_with("name = \"small\"", "name = \"other\""),
+    );
+    assert!(
+        run(&["run", "-q", s(&first), "--out", s(&out)])
+            .status
+            .success()
+    );
+    assert!(
+        run(&["run", "-q", s(&second), "--out", s(&out)])
+            .status
+            .success()
+    );
+    let sum = summary_without_wall_time(&out.join("summary.json"));
+    assert_eq!(sum["name"], "other");
+    assert_no_leftovers(tmp.path());
+}
+
+#[test]
+fn run_into_an_empty_directory_or_a_new_nested_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "small.toml", SMALL);
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    assert!(
+        run(&["run", "-q", s(&scenario), "--out", s(&empty)])
+            .status
+            .success()
+    );
+    assert!(empty.join("summary.json").is_file());
+    let nested = tmp.path().join("a").join("b");
+    assert!(
+        run(&["run", "-q", s(&scenario), "--out", s(&nested)])
+            .status
+            .success()
+    );
+    assert!(nested.join("summary.json").is_file());
+}
+
+// ---------------------------------------------------------------------------------------------
+// atomic output
+
+#[test]
+fn invalid_scenario_leaves_a_previous_output_unchanged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let good = write(tmp.path(), "good.toml", SMALL);
+    assert!(
+        run(&["run", "-q", s(&good), "--out", s(&out)])
+            .status
+            .success()
+    );
+    let before = tree(&out);
+    let summary_before = std::fs::read(out.join("summary.json")).unwrap();
+
+    let bad = write(
+        tmp.path(),
+        "bad.toml",
+        &small_with("mass = 1.0", "mass = -1.0"),
+    );
+    let o = run(&["run", s(&bad), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(&o));
+    assert_eq!(
+        std::fs::read(out.join("summary.json")).unwrap(),
+        summary_before
+    );
+    assert_eq!(tree(&out), before);
+    assert_no_leftovers(tmp.path());
+}
+
+#[test]
+fn simulation_failure_exits_1_and_leaves_a_previous_output_unchanged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let good = write(tmp.path(), "good.toml", SMALL);
+    assert!(
+        run(&["run", "-q", s(&good), "--out", s(&out)])
+            .status
+            .success()
+    );
+    let summary_before = std::fs::read(out.join("summary.json")).unwrap();
+    let before = tree(&out);
+
+    // one step cannot cover a segment
+    let failing = write(
+        tmp.path(),
+        "failing.toml",
+        &small_with("atol = 1e-10", "atol = 1e-10\nmax_steps = 1"),
+    );
+    let o = run(&["run", s(&failing), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(1), "stderr: {}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.starts_with("error: small: simulation failed: "),
+        "{err}"
+    );
+    assert!(err.contains("max_steps"), "{err}");
+    assert_eq!(
+        std::fs::read(out.join("summary.json")).unwrap(),
+        summary_before
+    );
+    assert_eq!(tree(&out), before);
+    assert_no_leftovers(tmp.path());
+}
+
+#[test]
+fn a_directory_that_is_not_ours_is_not_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "small.toml", SMALL);
+    let out = tmp.path().join("mine");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "keep me").unwrap();
+    let o = run(&["run", s(&scenario), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("not a spacearm output"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(entries(&out), ["notes.txt"]);
+    assert_no_leftovers(tmp.path());
+
+    // nor is a file
+    let file = write(tmp.path(), "file.txt", "data");
+    let o = run(&["run", s(&scenario), "--out", s(&file)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "data");
+}
+
+// ---------------------------------------------------------------------------------------------
+// paper
+
+/// A scenario directory with two small cases, written in reverse order of their names.
+fn two_cases(dir: &Path) -> PathBuf {
+    let scenarios = dir.join("scenarios");
+    std::fs::create_dir(&scenarios).unwrap();
+    write(
+        &scenarios,
+        "b.toml",
+        &small_with("name = \"small\"", "name = \"case-b\""),
+    );
+    write(
+        &scenarios,
+        "a.toml",
+        &small_with("name = \"small\"", "name = \"case-a\"").replacen(
+            "force = [0.0, 100.0]",
+            "force = [50.0, 0.0]",
+            1,
+        ),
+    );
+    // not a scenario: ignored
+    write(&scenarios, "README.md", "not toml");
+    scenarios
+}
+
+#[test]
+fn paper_runs_every_case_into_its_folder_with_an_index() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    let out = tmp.path().join("paper");
+    let o = run(&["paper", "--scenarios", s(&scenarios), "--out", s(&out)]);
+    assert!(o.status.success(), "stderr: {}", stderr(&o));
+    assert_eq!(entries(&out), ["case-a", "case-b", "index.json"]);
+    for case in ["case-a", "case-b"] {
+        assert_eq!(
+            entries(&out.join(case)),
+            ["scenario.toml", "summary.json", "timeseries.csv"]
+        );
+    }
+    // index: the cases in file order, with the summaries' peak and final values
+    let index: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
+    let cases = index["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    for (entry, (name, file)) in cases
+        .iter()
+        .zip([("case-a", "a.toml"), ("case-b", "b.toml")])
+    {
+        assert_eq!(entry["name"], name);
+        assert_eq!(entry["scenario"], file);
+        let sum = summary_without_wall_time(&out.join(name).join("summary.json"));
+        assert_eq!(entry["ender_dx"], sum["ender_dx"]);
+        assert_eq!(entry["ender_dy"], sum["ender_dy"]);
+        assert_eq!(entry["samples"], sum["samples"]);
+    }
+    // the table: a header and one line per case, on stdout
+    let table = stdout(&o);
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines.len(), 3, "{table}");
+    assert!(lines[0].starts_with("case") && lines[0].contains("peak |dy| mm"));
+    assert!(lines[1].starts_with("case-a") && lines[2].starts_with("case-b"));
+    assert_no_leftovers(tmp.path());
+}
+
+#[test]
+fn paper_output_does_not_depend_on_the_number_of_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    let (one, two) = (tmp.path().join("one"), tmp.path().join("two"));
+    for (jobs, out) in [("1", &one), ("2", &two)] {
+        let o = run(&[
+            "paper",
+            "-q",
+            "--jobs",
+            jobs,
+            "--scenarios",
+            s(&scenarios),
+            "--out",
+            s(out),
+        ]);
+        assert!(o.status.success(), "stderr: {}", stderr(&o));
+        assert!(o.stdout.is_empty());
+    }
+    assert_eq!(tree(&one), tree(&two));
+}
+
+#[test]
+fn paper_case_output_is_the_same_as_run_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    let paper = tmp.path().join("paper");
+    let single = tmp.path().join("single");
+    assert!(
+        run(&[
+            "paper",
+            "-q",
+            "--scenarios",
+            s(&scenarios),
+            "--out",
+            s(&paper)
+        ])
+        .status
+        .success()
+    );
+    let b = scenarios.join("b.toml");
+    assert!(
+        run(&["run", "-q", s(&b), "--out", s(&single)])
+            .status
+            .success()
+    );
+    assert_eq!(
+        std::fs::read(paper.join("case-b").join("timeseries.csv")).unwrap(),
+        std::fs::read(single.join("timeseries.csv")).unwrap()
+    );
+}
+
+#[test]
+fn paper_with_a_bad_case_exits_2_naming_it_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    let text =
+        small_with("name = \"small\"", "name = \"case-c\"").replace("mass = 1.0", "mass = 0.0");
+    write(&scenarios, "c.toml", &text);
+    let out = tmp.path().join("paper");
+    let o = run(&["paper", "--scenarios", s(&scenarios), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    let line = line_of(&text, "mass = 0.0");
+    assert!(err.contains(&format!("c.toml:{line}:")), "{err}");
+    assert!(err.contains("capture[0].mass"), "{err}");
+    assert!(!out.exists());
+    assert_no_leftovers(tmp.path());
+}
+
+#[test]
+fn paper_with_a_failing_simulation_exits_1_naming_the_case_and_keeps_the_old_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    let out = tmp.path().join("paper");
+    assert!(
+        run(&[
+            "paper",
+            "-q",
+            "--scenarios",
+            s(&scenarios),
+            "--out",
+            s(&out)
+        ])
+        .status
+        .success()
+    );
+    let before = tree(&out);
+
+    let text = small_with("name = \"small\"", "name = \"case-c\"")
+        .replace("atol = 1e-10", "atol = 1e-10\nmax_steps = 1");
+    write(&scenarios, "c.toml", &text);
+    for jobs in ["1", "2"] {
+        let o = run(&[
+            "paper",
+            "-j",
+            jobs,
+            "--scenarios",
+            s(&scenarios),
+            "--out",
+            s(&out),
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+        let err = stderr(&o);
+        assert!(err.starts_with("error: case case-c ("), "{err}");
+        assert!(err.contains("simulation failed"), "{err}");
+        assert_eq!(tree(&out), before);
+        assert_no_leftovers(tmp.path());
+    }
+}
+
+#[test]
+fn paper_refuses_two_cases_with_the_same_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    write(
+        &scenarios,
+        "c.toml",
+        &small_with("name = \"small\"", "name = \"case-a\""),
+    );
+    let o = run(&[
+        "paper",
+        "--scenarios",
+        s(&scenarios),
+        "--out",
+        s(&tmp.path().join("p")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("c.toml") && err.contains("a.toml"), "{err}");
+}
+
+#[test]
+fn paper_refuses_a_case_name_that_is_a_path() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    write(
+        &scenarios,
+        "c.toml",
+        &small_with("name = \"small\"", "name = \"../escape\""),
+    );
+    let o = run(&[
+        "paper",
+        "--scenarios",
+        s(&scenarios),
+        "--out",
+        s(&tmp.path().join("p")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("c.toml: name:"), "{}", stderr(&o));
+    assert!(!tmp.path().join("escape").exists());
+}
+
+#[test]
+fn paper_with_a_missing_scenario_directory_exits_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("nowhere");
+    let o = run(&[
+        "paper",
+        "--scenarios",
+        s(&missing),
+        "--out",
+        s(&tmp.path().join("p")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains(s(&missing)), "{}", stderr(&o));
+}
+
+#[test]
+fn shipped_paper_scenarios_are_valid() {
+    // the scenario files users copy are checked by the tests, so they never rot
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper");
+    let files: Vec<String> = entries(&dir)
+        .into_iter()
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    assert!(!files.is_empty());
+    for f in files {
+        let o = run(&["check", s(&dir.join(&f))]);
+        assert!(o.status.success(), "{f}: {}", stderr(&o));
+        assert!(stdout(&o).starts_with("ok: "), "{f}: {}", stdout(&o));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// bad input: one test per class of mistake
+
+/// Run `text` (saved as `bad.toml`) through `run` and `check`: both exit 2 with
+/// `error: …bad.toml:LINE:…` naming `key`, where LINE is the line holding `needle`; `run`
+/// creates no output.
+fn assert_rejected(text: &str, needle: &str, key: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write(tmp.path(), "bad.toml", text);
+    let line = line_of(text, needle);
+    let out = tmp.path().join("out");
+    for args in [
+        vec!["run", s(&file), "--out", s(&out)],
+        vec!["check", s(&file)],
+    ] {
+        let o = run(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        let located = format!("error: {}:{line}:", file.display());
+        assert!(
+            err.starts_with(&located),
+            "{args:?}: expected `{located}`, got: {err}"
+        );
+        assert!(
+            err.contains(&format!(": {key}: ")),
+            "{args:?}: expected key `{key}`: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "one line, no backtrace: {err}");
+        assert!(o.stdout.is_empty());
+    }
+    assert!(!out.exists());
+    assert_no_leftovers(tmp.path());
+}
+
+#[test]
+fn toml_syntax_error() {
+    let text = small_with("output_rate = 100.0", "output_rate = = 100.0");
+    assert_rejected(&text, "output_rate", "output_rate");
+}
+
+#[test]
+fn unknown_key() {
+    let text = small_with("mass = 1.0", "masss = 1.0");
+    assert_rejected(&text, "masss", "capture[0].masss");
+    let text = SMALL.replacen("mass = 2.0", "masss = 2.0", 1);
+    assert_rejected(&text, "masss", "link[0].masss");
+}
+
+#[test]
+fn wrong_type() {
+    let text = small_with("duration = 0.5", "duration = \"long\"");
+    assert_rejected(&text, "\"long\"", "duration");
+}
+
+#[test]
+fn more_links_than_joints() {
+    let extra_link = "[[link]]\nlength = 0.1\ncom = 0.05\nmass = 1.0\ninertia = 0.01\n\n[[joint]]\nstiffness = 250.0\n\n[joint.friction]";
+    let text = small_with(
+        "[[joint]]\nstiffness = 250.0\n\n[joint.friction]",
+        extra_link,
+    );
+    // the core points at the first [[joint]] table
+    let first_joint = text.find("[[joint]]").unwrap();
+    let line = text[..first_joint].lines().count() + 1;
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write(tmp.path(), "bad.toml", &text);
+    let o = run(&["check", s(&file)]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.starts_with(&format!("error: {}:{line}:", file.display())),
+        "{err}"
+    );
+    assert!(
+        err.contains(": joint: ") && err.contains("3 [[link]] tables but 2 [[joint]]"),
+        "{err}"
+    );
+}
+
+#[test]
+fn initial_rates_of_the_wrong_length() {
+    let text = small_with("rates = [0.5, -0.5]", "rates = [0.5, -0.5, 0.0]");
+    assert_rejected(&text, "rates =", "initial.rates");
+}
+
+#[test]
+fn non_positive_mass() {
+    let text = SMALL.replacen("mass = 2.0", "mass = 0.0", 1);
+    assert_rejected(&text, "mass = 0.0", "link[0].mass");
+}
+
+#[test]
+fn negative_inertia() {
+    let text = SMALL.replacen("inertia = 0.04", "inertia = -0.04", 1);
+    assert_rejected(&text, "inertia = -0.04", "link[0].inertia");
+}
+
+#[test]
+fn negative_stiffness() {
+    let text = SMALL.replacen("stiffness = 250.0", "stiffness = -250.0", 1);
+    assert_rejected(&text, "stiffness = -250.0", "joint[0].stiffness");
+}
+
+#[test]
+fn negative_friction_coefficient() {
+    let text = small_with("coulomb = 0.2", "coulomb = -0.2");
+    assert_rejected(&text, "coulomb = -0.2", "joint[0].friction.coulomb");
+}
+
+#[test]
+fn non_finite_numbers() {
+    let text = small_with("duration = 0.5", "duration = inf");
+    assert_rejected(&text, "duration = inf", "duration");
+    let text = SMALL.replacen("stiffness = 250.0", "stiffness = nan", 1);
+    assert_rejected(&text, "stiffness = nan", "joint[0].stiffness");
+}
+
+#[test]
+fn non_positive_duration() {
+    let text = small_with("duration = 0.5", "duration = 0.0");
+    assert_rejected(&text, "duration = 0.0", "duration");
+    let text = small_with("duration = 0.5", "duration = -1.0");
+    assert_rejected(&text, "duration = -1.0", "duration");
+}
+
+#[test]
+fn non_positive_output_rate() {
+    let text = small_with("output_rate = 100.0", "output_rate = 0.0");
+    assert_rejected(&text, "output_rate", "output_rate");
+}
+
+#[test]
+fn output_grid_too_large() {
+    let text = small_with("duration = 0.5", "duration = 1e6").replacen(
+        "output_rate = 100.0",
+        "output_rate = 1e6",
+        1,
+    );
+    assert_rejected(&text, "output_rate", "output_rate");
+}
+
+#[test]
+fn load_start_outside_the_interval() {
+    let text = small_with("start = 0.0", "start = 0.6");
+    assert_rejected(&text, "start = 0.6", "load[0].start");
+    let text = small_with("start = 0.0", "start = -0.1");
+    assert_rejected(&text, "start = -0.1", "load[0].start");
+}
+
+#[test]
+fn capture_time_outside_the_interval() {
+    let text = small_with("time = 0.1", "time = 2.0");
+    assert_rejected(&text, "time = 2.0", "capture[0].time");
+}
+
+#[test]
+fn non_positive_rtol() {
+    let text = small_with("rtol = 1e-8", "rtol = 0.0");
+    assert_rejected(&text, "rtol", "solver.rtol");
+}
+
+#[test]
+fn non_positive_atol() {
+    let text = small_with("atol = 1e-10", "atol = -1e-10");
+    assert_rejected(&text, "atol", "solver.atol");
+}
+
+#[test]
+fn unknown_friction_model() {
+    let text = small_with("model = \"stribeck-tanh\"", "model = \"sticky\"");
+    assert_rejected(&text, "sticky", "joint[0].friction.model");
+}
+
+#[test]
+fn unknown_solver_method() {
+    let text = small_with("method = \"dop853\"", "method = \"euler\"");
+    assert_rejected(&text, "euler", "solver.method");
+}
+
+#[test]
+fn missing_scenario_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("missing.toml");
+    for args in [
+        vec!["run", s(&missing), "--out", s(&tmp.path().join("out"))],
+        vec!["check", s(&missing)],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2));
+        let err = stderr(&o);
+        assert!(err.starts_with("error: cannot read scenario file"), "{err}");
+        assert!(err.contains(s(&missing)), "{err}");
+    }
+    assert!(!tmp.path().join("out").exists());
+}
+
+// ---------------------------------------------------------------------------------------------
+// arguments and help
+
+#[test]
+fn help_of_every_subcommand_exits_0() {
+    for args in [
+        vec!["--help"],
+        vec!["run", "--help"],
+        vec!["paper", "--help"],
+        vec!["check", "--help"],
+        vec!["help", "run"],
+    ] {
+        let o = run(&args);
+        assert!(o.status.success(), "{args:?}");
+        assert!(stdout(&o).contains("Usage: spacearm"), "{args:?}");
+    }
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    for args in [
+        vec![],
+        vec!["run"],
+        vec!["run", "x.toml"],
+        vec!["frobnicate"],
+        vec!["paper", "--out", "x", "--jobs", "0"],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(!stderr(&o).contains("panicked"), "{args:?}");
+    }
+}
