@@ -23,6 +23,7 @@ pub enum Command {
     Run(RunArgs),
     Paper(PaperArgs),
     Check(CheckArgs),
+    Modes(ModesArgs),
 }
 
 /// Simulate one scenario and write its output directory.
@@ -82,4 +83,22 @@ pub struct CheckArgs {
     /// The scenario file (TOML).
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: PathBuf,
+}
+
+/// Natural frequencies, damping ratios and mode shapes of a scenario's arm.
+///
+/// Linearizes the arm about rest at its joints' rest angles, with each friction law replaced by
+/// its slope at zero rate (an equivalent viscous damper), and prints one row per mode: undamped
+/// frequency (Hz), damped frequency (Hz), damping ratio and joint-space shape. If the scenario
+/// captures targets, the modes with every target attached follow. `--json` prints
+/// `{"modes": [...], "modes_captured": [...]}` with the keys `frequency_hz`,
+/// `damped_frequency_hz`, `damping_ratio`, `shape`.
+#[derive(Debug, clap::Args)]
+pub struct ModesArgs {
+    /// The scenario file (TOML).
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }

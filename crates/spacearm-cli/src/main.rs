@@ -30,6 +30,7 @@ fn main() -> ExitCode {
         Command::Run(args) => commands::run::run(args),
         Command::Paper(args) => commands::paper::paper(args),
         Command::Check(args) => commands::check::check(args),
+        Command::Modes(args) => commands::modes::modes(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -37,6 +37,13 @@ pub struct Summary {
     pub captures: Vec<CaptureSummary>,
     /// Energy bookkeeping (J).
     pub energy: EnergySummary,
+    /// Response metrics of the ender displacement (m, s, Hz).
+    pub metrics: Metrics,
+    /// Modes of the arm as given, linearized about rest.
+    pub modes: Vec<ModeSummary>,
+    /// Modes with every captured target attached (only for scenarios with a capture).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub modes_captured: Option<Vec<ModeSummary>>,
     /// Wall-clock time of the simulation (s); the only value that differs between two runs.
     pub wall_time_s: f64,
 }
@@ -71,6 +78,92 @@ pub struct SolverSummary {
     pub rejected_steps: usize,
     pub function_evaluations: usize,
     pub segments: usize,
+}
+
+/// `metrics`: response metrics of `ender_dx` and `ender_dy`, with the settings that made them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Tail window for final offsets and amplitudes (s).
+    pub tail_s: f64,
+    /// Settling band as a fraction of each signal's peak |x|.
+    pub band_fraction: f64,
+    pub ender_dx: SignalMetrics,
+    pub ender_dy: SignalMetrics,
+}
+
+/// Metrics of one signal (SI units of the signal: m; s; Hz).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SignalMetrics {
+    /// max |x|.
+    pub peak_abs: f64,
+    /// Mean over the tail window.
+    pub final_offset: f64,
+    /// Half the peak-to-peak over the tail window.
+    pub final_amplitude: f64,
+    /// Last time the signal is outside final_offset ± band (s); 0 if never.
+    pub settling_time: f64,
+    /// The settling band's half-width (signal unit).
+    pub band: f64,
+    /// Strongest spectral peaks of the mean-removed signal (Hann window), strongest first.
+    pub dominant_frequencies: Vec<FrequencyAmplitude>,
+}
+
+/// One spectral peak.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FrequencyAmplitude {
+    pub frequency_hz: f64,
+    pub amplitude: f64,
+}
+
+/// One mode (see `spacearm::modes`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeSummary {
+    /// Undamped natural frequency (Hz).
+    pub frequency_hz: f64,
+    /// Damped frequency (Hz).
+    pub damped_frequency_hz: f64,
+    /// Damping ratio.
+    pub damping_ratio: f64,
+    /// Joint-space mode shape (unit length, largest entry positive).
+    pub shape: Vec<f64>,
+}
+
+impl From<&spacearm::modes::Mode> for ModeSummary {
+    fn from(m: &spacearm::modes::Mode) -> ModeSummary {
+        ModeSummary {
+            frequency_hz: m.frequency_hz,
+            damped_frequency_hz: m.damped_frequency_hz,
+            damping_ratio: m.damping_ratio,
+            shape: m.shape.clone(),
+        }
+    }
+}
+
+/// Metrics of `x` sampled at `fs` with the model's `[analysis]` settings.
+pub fn signal_metrics(x: &[f64], fs: f64, a: &spacearm::Analysis) -> Result<SignalMetrics> {
+    let band = a.band * peak_abs(x);
+    let opts = spacearm_signal::MetricsOptions {
+        tail_s: a.tail,
+        // a signal that is identically zero has a zero band; any positive band then settles at 0
+        band: if band > 0.0 { band } else { f64::MIN_POSITIVE },
+        dominant_count: a.dominant_count,
+    };
+    let m = spacearm_signal::response_metrics(x, fs, &opts).context("response metrics")?;
+    Ok(SignalMetrics {
+        peak_abs: m.peak_abs,
+        final_offset: m.final_offset,
+        final_amplitude: m.final_amplitude,
+        settling_time: m.settling_time_s,
+        band,
+        dominant_frequencies: m
+            .dominant
+            .iter()
+            .map(|p| FrequencyAmplitude {
+                frequency_hz: p.frequency_hz,
+                amplitude: p.amplitude,
+            })
+            .collect(),
+    })
 }
 
 /// `captures[i]`: what happened at one capture.
@@ -155,6 +248,26 @@ pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Su
             friction_dissipation: last("friction_dissipation")?,
             capture_energy: last("capture_energy")?,
         },
+        metrics: Metrics {
+            tail_s: model.analysis.tail,
+            band_fraction: model.analysis.band,
+            ender_dx: signal_metrics(
+                column(traj, "ender_dx")?,
+                model.output_rate,
+                &model.analysis,
+            )?,
+            ender_dy: signal_metrics(
+                column(traj, "ender_dy")?,
+                model.output_rate,
+                &model.analysis,
+            )?,
+        },
+        modes: spacearm::modes::modes(model)
+            .iter()
+            .map(ModeSummary::from)
+            .collect(),
+        modes_captured: spacearm::modes::modes_captured(model)
+            .map(|v| v.iter().map(ModeSummary::from).collect()),
         wall_time_s,
     })
 }

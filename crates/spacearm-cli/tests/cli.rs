@@ -963,3 +963,79 @@ fn usage_errors_exit_2() {
         assert!(!stderr(&o).contains("panicked"), "{args:?}");
     }
 }
+
+#[test]
+fn summary_has_metrics_and_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    let e2 = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper/E2-I3.toml"
+    );
+    let out = dir.path().join("out");
+    let o = run(&["run", e2, "--out", s(&out), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let m = &v["metrics"];
+    assert_eq!(m["tail_s"], 1.0);
+    assert_eq!(m["band_fraction"], 0.02);
+    let dy = &m["ender_dy"];
+    for k in [
+        "peak_abs",
+        "final_offset",
+        "final_amplitude",
+        "settling_time",
+        "dominant_frequencies",
+    ] {
+        assert!(!dy[k].is_null(), "metrics.ender_dy.{k}");
+    }
+    // E2-I3 settles at the static deflection (≈ 6.4 mm, see the core's paper_cases test)
+    let off = dy["final_offset"].as_f64().unwrap();
+    assert!((off - 6.43e-3).abs() < 0.05e-3, "{off}");
+    assert!(dy["final_amplitude"].as_f64().unwrap() < 1e-6);
+    let settle = dy["settling_time"].as_f64().unwrap();
+    assert!(settle > 0.5 && settle < 8.0, "{settle}");
+    // modes before and after the capture: the 1 kg target lowers the first frequency
+    let f0 = v["modes"][0]["frequency_hz"].as_f64().unwrap();
+    let f1 = v["modes_captured"][0]["frequency_hz"].as_f64().unwrap();
+    assert!(f1 < f0, "{f1} vs {f0}");
+}
+
+#[test]
+fn modes_prints_a_table_and_json() {
+    let e1 = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper/E1-I3.toml"
+    );
+    let o = run(&["modes", e1]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("with the captured target(s) attached"),
+        "{}",
+        stdout(&o)
+    );
+    let o = run(&["modes", "--json", e1]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in ["modes", "modes_captured"] {
+        let list = v[key].as_array().unwrap();
+        assert_eq!(list.len(), 2);
+        for m in list {
+            for k in [
+                "frequency_hz",
+                "damped_frequency_hz",
+                "damping_ratio",
+                "shape",
+            ] {
+                assert!(!m[k].is_null(), "{key}.{k}");
+            }
+            let (f, fd) = (
+                m["frequency_hz"].as_f64().unwrap(),
+                m["damped_frequency_hz"].as_f64().unwrap(),
+            );
+            assert!(fd < f && fd > 0.0);
+        }
+    }
+    let o = run(&["modes", "/nonexistent.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -47,5 +47,5 @@ pub use dynamics::forward;
 pub use error::{ModelError, SimError};
 pub use friction::Friction;
 pub use loads::LoadPulse;
-pub use model::{Capture, Joint, Link, Method, Model, Solver};
+pub use model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
 pub use simulate::{Simulation, SolverStats, Trajectory, simulate, simulate_with_progress};

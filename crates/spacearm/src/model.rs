@@ -109,6 +109,27 @@ pub struct Solver {
     pub max_steps: usize,
 }
 
+/// Settings of the response metrics (`[analysis]`); they change no simulated value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Analysis {
+    /// Length of the tail window over which final offsets and amplitudes are taken (s), > 0.
+    pub tail: f64,
+    /// Half-width of the settling band as a fraction of the signal's peak |x|, > 0.
+    pub band: f64,
+    /// Number of dominant frequencies reported per signal, ≥ 1.
+    pub dominant_count: usize,
+}
+
+impl Default for Analysis {
+    fn default() -> Self {
+        Analysis {
+            tail: 1.0,
+            band: 0.02,
+            dominant_count: 3,
+        }
+    }
+}
+
 /// The static, validated description of one simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
@@ -134,6 +155,8 @@ pub struct Model {
     pub output_rate: f64,
     /// Integrator settings.
     pub solver: Solver,
+    /// Response-metric settings.
+    pub analysis: Analysis,
 }
 
 impl Model {
@@ -174,6 +197,7 @@ impl Model {
                 step: duration,
                 max_steps: 1_000_000,
             },
+            analysis: Analysis::default(),
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::base::{BaseMotion, BaseRotation};
 use crate::error::ModelError;
 use crate::friction::Friction;
 use crate::loads::LoadPulse;
-use crate::model::{Capture, Joint, Link, Method, Model, Solver};
+use crate::model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
 
 /// Largest number of output samples a scenario may ask for (about 1 GB of output per 12 columns).
 pub const MAX_SAMPLES: usize = 10_000_000;
@@ -39,6 +39,20 @@ pub struct Scenario {
     pub loads: Vec<LoadSpec>,
     #[serde(default, rename = "capture", skip_serializing_if = "Vec::is_empty")]
     pub captures: Vec<CaptureSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis: Option<AnalysisSpec>,
+}
+
+/// `[analysis]`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tail: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dominant_count: Option<u64>,
 }
 
 /// `[solver]`.
@@ -688,6 +702,31 @@ impl Model {
         }
         captures.sort_by(|a, b| a.time.total_cmp(&b.time));
 
+        let a = spec.analysis.clone().unwrap_or_default();
+        let d = Analysis::default();
+        let tail = positive("analysis.tail", a.tail.unwrap_or(d.tail.min(duration)))?;
+        if tail > duration {
+            return Err(ModelError::Invalid {
+                key: "analysis.tail".into(),
+                message: format!(
+                    "the tail window ({tail} s) is longer than the run ({duration} s)"
+                ),
+            });
+        }
+        let analysis = Analysis {
+            tail,
+            band: positive("analysis.band", a.band.unwrap_or(d.band))?,
+            dominant_count: match a.dominant_count.unwrap_or(d.dominant_count as u64) {
+                0 => {
+                    return Err(ModelError::NonPositive {
+                        key: "analysis.dominant_count".into(),
+                        value: 0.0,
+                    });
+                }
+                c => c as usize,
+            },
+        };
+
         Ok(Model {
             name: spec.name.clone().unwrap_or_else(|| "scenario".into()),
             links,
@@ -700,6 +739,7 @@ impl Model {
             duration,
             output_rate,
             solver,
+            analysis,
         })
     }
 
@@ -815,6 +855,11 @@ impl Model {
                     angular_velocity: c.velocity.map(|_| c.angular_velocity),
                 })
                 .collect(),
+            analysis: Some(AnalysisSpec {
+                tail: Some(self.analysis.tail),
+                band: Some(self.analysis.band),
+                dominant_count: Some(self.analysis.dominant_count as u64),
+            }),
         }
     }
 
