@@ -1,0 +1,210 @@
+//! Line charts of one or more series against a shared x axis.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::PlotError;
+use crate::axis::{Scale, finite_range, padded};
+use crate::chart::{AxisData, Entry, Key, Margins, draw_legend, draw_title, xy_chart};
+use crate::polyline::finite_runs;
+use crate::render::{DrawFailure, Figure, Surface, check_path, render};
+use crate::style::{self, FIGURE, FIGURE_SIZE, Theme};
+
+/// One named line: y against x, in the units of the axis titles.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// Abscissae, e.g. time in s. Sorted ascending for decimation (unsorted data is drawn
+    /// as given, without decimation).
+    pub x: Vec<f64>,
+    /// Ordinates, same length as `x`. Non-finite values leave gaps.
+    pub y: Vec<f64>,
+}
+
+impl Series {
+    /// A series named `name`.
+    pub fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self {
+            name: name.into(),
+            x,
+            y,
+        }
+    }
+}
+
+/// A series checked and split into runs of finite points, with its colour.
+#[derive(Debug, Clone)]
+pub(crate) struct Prepared {
+    pub name: String,
+    pub colour: RGBColor,
+    pub runs: Vec<Vec<(f64, f64)>>,
+}
+
+/// Checks lengths and splits each series into finite runs; `colour_of(i, name)` picks colours.
+pub(crate) fn prepare(
+    series: &[Series],
+    mut colour_of: impl FnMut(usize, &str) -> RGBColor,
+) -> Result<Vec<Prepared>, PlotError> {
+    series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            if s.x.len() != s.y.len() {
+                return Err(PlotError::LengthMismatch {
+                    what: format!("series \"{}\" y", s.name),
+                    expected: s.x.len(),
+                    found: s.y.len(),
+                });
+            }
+            Ok(Prepared {
+                name: s.name.clone(),
+                colour: colour_of(i, &s.name),
+                runs: finite_runs(&s.x, &s.y),
+            })
+        })
+        .collect()
+}
+
+/// The x range (exact) and y range (padded 5 %) of all runs, if any point is finite.
+pub(crate) fn ranges(prepared: &[Prepared]) -> Option<((f64, f64), (f64, f64))> {
+    let points = || prepared.iter().flat_map(|p| p.runs.iter().flatten());
+    let xr = finite_range(points().map(|p| p.0))?;
+    let yr = finite_range(points().map(|p| p.1))?;
+    let xr = if xr.1 > xr.0 {
+        xr
+    } else {
+        padded(xr, 0.0, 0.0)
+    };
+    Some((xr, padded(yr, 0.05, 0.05)))
+}
+
+/// The labels of a chart of lines.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Labels<'s> {
+    pub x: &'s str,
+    pub y: &'s str,
+}
+
+/// Draws the axes and lines of `prepared` on `area`; with no finite point, empty axes and a
+/// note.
+pub(crate) fn draw_lines<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    prepared: &[Prepared],
+    labels: Labels,
+    theme: &Theme,
+    margins: Margins,
+    surface: Surface,
+) -> Result<(), DrawFailure> {
+    let found = ranges(prepared);
+    let (xr, yr) = found.unwrap_or(((0.0, 1.0), (0.0, 1.0)));
+    let x = AxisData {
+        range: xr,
+        scale: Scale::Linear,
+        title: labels.x,
+    };
+    let y = AxisData {
+        range: yr,
+        scale: Scale::Linear,
+        title: labels.y,
+    };
+    let mut framed = xy_chart(area, x, y, theme, margins, surface)?;
+    for p in prepared {
+        let style = p.colour.stroke_width(theme.line_width);
+        for run in &p.runs {
+            framed.line(run, style)?;
+        }
+    }
+    if found.is_none() {
+        framed.note("no finite data", theme)?;
+    }
+    framed.frame()
+}
+
+/// The legend entries of `prepared`, or none for a single series.
+pub(crate) fn legend_entries(prepared: &[Prepared]) -> Vec<Entry> {
+    if prepared.len() < 2 {
+        return Vec::new();
+    }
+    prepared
+        .iter()
+        .map(|p| Entry {
+            key: Key::Line(p.colour),
+            label: p.name.clone(),
+        })
+        .collect()
+}
+
+struct TimeSeries<'s> {
+    title: &'s str,
+    labels: Labels<'s>,
+    prepared: Vec<Prepared>,
+}
+
+impl Figure for TimeSeries<'_> {
+    fn size(&self) -> (u32, u32) {
+        FIGURE_SIZE
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        surface: Surface,
+    ) -> Result<(), DrawFailure> {
+        let mut top = draw_title(root, self.title, FIGURE.title, 14)? + 8;
+        let entries = legend_entries(&self.prepared);
+        if !entries.is_empty() {
+            top += draw_legend(root, &entries, FIGURE.legend, top)? + 4;
+        }
+        let margins = Margins {
+            top: top + 8,
+            right: 36,
+            bottom: 8,
+            left: 14,
+        };
+        draw_lines(root, &self.prepared, self.labels, &FIGURE, margins, surface)
+    }
+}
+
+/// Writes a line chart of `series` (1000 × 600 px) to `path`, PNG or SVG by its extension.
+///
+/// Used for the ender displacement x and y (mm) against time (s). Each series gets the next
+/// colour of the palette; a legend above the plot names them when there are two or more.
+/// Long series are decimated to two points per pixel column ([`crate::decimate_min_max`]),
+/// so peaks are kept.
+///
+/// # Errors
+/// [`PlotError::Empty`] for no series, [`PlotError::LengthMismatch`] when x and y of a
+/// series differ in length, [`PlotError::NoFiniteData`] when no point is finite, and the
+/// output errors of [`crate`] (see "Output").
+pub fn time_series(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), PlotError> {
+    check_path(path)?;
+    if series.is_empty() {
+        return Err(PlotError::Empty {
+            what: "series".into(),
+        });
+    }
+    let prepared = prepare(series, |i, _| style::series_colour(i))?;
+    if ranges(&prepared).is_none() {
+        return Err(PlotError::NoFiniteData {
+            what: format!("time series \"{title}\""),
+        });
+    }
+    let figure = TimeSeries {
+        title,
+        labels: Labels {
+            x: x_label,
+            y: y_label,
+        },
+        prepared,
+    };
+    render(path, &figure)
+}
