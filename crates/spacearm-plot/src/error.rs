@@ -1,4 +1,7 @@
 //! The error type of every figure function.
+//!
+//! Every figure can fail with the output errors [`PlotError::UnsupportedExtension`] (checked
+//! first), [`PlotError::Render`] and [`PlotError::Io`] (no file is left behind).
 
 use std::path::PathBuf;
 
@@ -42,7 +45,7 @@ pub enum PlotError {
     NotIncreasing {
         /// Which axis, e.g. `times_s`.
         what: String,
-        /// The first index i where v[i] is non-finite or v[i] ≤ v[i−1].
+        /// The first index i where `v[i]` is non-finite or `v[i] ≤ v[i−1]`.
         index: usize,
     },
 

@@ -33,11 +33,22 @@ struct Grid<'s> {
     columns: usize,
 }
 
+impl Grid<'_> {
+    /// Height of the title (and legend) above the panels, px.
+    fn header(&self) -> u32 {
+        if self.names.len() > 1 {
+            GRID_HEADER
+        } else {
+            GRID_HEADER_NO_LEGEND
+        }
+    }
+}
+
 impl Figure for Grid<'_> {
     fn size(&self) -> (u32, u32) {
         (
             GRID_CELL.0 * self.columns as u32,
-            GRID_HEADER + GRID_CELL.1 * self.rows as u32,
+            self.header() + GRID_CELL.1 * self.rows as u32,
         )
     }
 
@@ -59,7 +70,7 @@ impl Figure for Grid<'_> {
                 .collect();
             top += draw_legend(root, &entries, PANEL.legend, top)?;
         }
-        let body = root.margin(top.max(GRID_HEADER as i32), 0, 0, 0);
+        let body = root.margin(top.max(self.header() as i32), 0, 0, 0);
         let cells = body.split_evenly((self.rows, self.columns));
         for ((cell, panel), prepared) in cells.iter().zip(self.panels).zip(&self.prepared) {
             let below_title = draw_title(cell, &panel.title, PANEL.title, 6)?;
@@ -79,9 +90,9 @@ impl Figure for Grid<'_> {
     }
 }
 
-/// Writes a grid of small line charts, `columns` wide, 600 × 370 px per panel under a
-/// 90 px header with `title` and (for more than one series name) a shared legend; 3 × 3 is
-/// 1800 × 1200 px. A series name has the same colour in every panel. A panel without any
+/// Writes a grid of small line charts, `columns` wide (fewer if there are fewer panels),
+/// 600 × 370 px per panel under a header with `title` and, for more than one series name, a
+/// shared legend (90 px; 58 px without legend); 3 × 3 with a legend is 1800 × 1200 px. A series name has the same colour in every panel. A panel without any
 /// finite point shows empty axes and "no finite data".
 ///
 /// # Errors

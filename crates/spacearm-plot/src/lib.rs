@@ -9,7 +9,7 @@
 //! | lines against time (ender x, y in mm)    | [`time_series`]   | 1000 × 600           |
 //! | time–frequency heat map with colour bar  | [`spectrogram`]   | 1000 × 600           |
 //! | spectrum with labelled modal markers     | [`spectrum`]      | 1000 × 600           |
-//! | several small line charts (e.g. 3 × 3)   | [`grid`]          | 600 × 370 per panel + 90 |
+//! | several small line charts (e.g. 3 × 3)   | [`grid`]          | 600 × 370 per panel + header |
 //! | percentile band with median              | [`band`]          | 1000 × 600           |
 //!
 //! `examples/gallery.rs` draws one of each. It is not an interactive plotting library: no

@@ -178,7 +178,7 @@ impl Figure for TimeSeries<'_> {
 /// # Errors
 /// [`PlotError::Empty`] for no series, [`PlotError::LengthMismatch`] when x and y of a
 /// series differ in length, [`PlotError::NoFiniteData`] when no point is finite, and the
-/// output errors of [`crate`] (see "Output").
+/// output errors of every figure (see [`PlotError`]: `UnsupportedExtension`, `Render`, `Io`).
 pub fn time_series(
     path: &Path,
     title: &str,
