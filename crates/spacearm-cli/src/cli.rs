@@ -46,13 +46,18 @@ pub struct RunArgs {
     /// Print nothing but errors: no progress bar and no final message.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also draw the figures (PNG and SVG): displacement, spectrogram and spectrum of ender_dy.
+    #[arg(long)]
+    pub figures: bool,
 }
 
 /// Simulate every case of the paper (or of any scenario directory) into one output directory.
 ///
 /// Runs every `*.toml` of the scenario directory, sorted by file name and in parallel, and writes
 /// each into `DIR/<case name>/` exactly as `run` would, plus `DIR/index.json` listing the cases
-/// with their peak and final ender displacements. The output does not depend on the number of
+/// with their peak and final ender displacements, the figures of every case, an overview figure
+/// of all cases, and the reproduction report (`report.md`, and a self-contained `report.html`)
+/// comparing every number the paper states with ours. The output does not depend on the number of
 /// threads (except the measured `wall_time_s`). DIR is replaced as a whole and only on success:
 /// if any case fails, nothing is written and the exit code is that case's. At the end a table
 /// of the cases is printed to stdout.

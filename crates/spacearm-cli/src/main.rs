@@ -13,8 +13,10 @@
 mod cli;
 mod commands;
 mod error;
+mod figures;
 mod output;
 mod progress;
+mod report;
 mod staging;
 mod summary;
 

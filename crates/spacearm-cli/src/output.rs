@@ -5,6 +5,7 @@
 //! | `timeseries.csv` | header = the trajectory's column names; one row per output sample |
 //! | `summary.json`   | [`crate::summary::Summary`], pretty-printed                       |
 //! | `scenario.toml`  | the resolved scenario ([`Model::to_toml`]), every default filled in |
+//! | figures          | with `--figures` (always for `paper`): see [`crate::figures`]      |
 //!
 //! Numbers in the CSV are Rust's `{}` Display of f64: the shortest decimal that reads back to
 //! the same bits, so the file is exact and the same on every machine.
@@ -38,11 +39,17 @@ pub fn write_case(
     input: &Path,
     sim: &Simulation,
     wall_time_s: f64,
+    figures: bool,
 ) -> CliResult<Summary> {
     let summary = summarize(model, sim, wall_time_s).failure()?;
     write_timeseries(&dir.join(TIMESERIES), &sim.trajectory).failure()?;
     write_json(&dir.join(SUMMARY), &summary).failure()?;
     write_resolved_scenario(&dir.join(SCENARIO), model, input).failure()?;
+    if figures {
+        let modes = spacearm::modes::modes(model);
+        let captured = spacearm::modes::modes_captured(model);
+        crate::figures::case_figures(dir, model, sim, &modes, captured.as_deref()).failure()?;
+    }
     Ok(summary)
 }
 

@@ -519,13 +519,58 @@ fn paper_runs_every_case_into_its_folder_with_an_index() {
     let out = tmp.path().join("paper");
     let o = run(&["paper", "--scenarios", s(&scenarios), "--out", s(&out)]);
     assert!(o.status.success(), "stderr: {}", stderr(&o));
-    assert_eq!(entries(&out), ["case-a", "case-b", "index.json"]);
+    assert_eq!(
+        entries(&out),
+        [
+            "case-a",
+            "case-b",
+            "index.json",
+            "overview.png",
+            "overview.svg",
+            "report.html",
+            "report.md"
+        ]
+    );
     for case in ["case-a", "case-b"] {
         assert_eq!(
             entries(&out.join(case)),
-            ["scenario.toml", "summary.json", "timeseries.csv"]
+            [
+                "displacement.png",
+                "displacement.svg",
+                "scenario.toml",
+                "spectrogram_dy.png",
+                "spectrogram_dy.svg",
+                "spectrum_dy.png",
+                "spectrum_dy.svg",
+                "summary.json",
+                "timeseries.csv"
+            ]
         );
+        for f in ["displacement.png", "spectrogram_dy.png", "spectrum_dy.png"] {
+            let bytes = std::fs::read(out.join(case).join(f)).unwrap();
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{case}/{f} is a PNG");
+        }
     }
+    // the report: Markdown linking the figures, and HTML that embeds them (no external files)
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("![case-a: ender displacement](case-a/displacement.png)"),
+        "{md}"
+    );
+    assert!(md.contains("overview.png"));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    let images = html.matches("<img ").count();
+    assert_eq!(images, 1 + 2 * 3, "overview + 3 figures per case");
+    assert_eq!(
+        html.matches("src=\"data:image/png;base64,").count(),
+        images,
+        "every image embedded"
+    );
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "no network references"
+    );
     // index: the cases in file order, with the summaries' peak and final values
     let index: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
@@ -961,6 +1006,42 @@ fn usage_errors_exit_2() {
         let o = run(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(!stderr(&o).contains("panicked"), "{args:?}");
+    }
+}
+
+#[test]
+fn run_with_figures_draws_them_and_without_does_not() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "small.toml", SMALL);
+    let (with, without) = (tmp.path().join("with"), tmp.path().join("without"));
+    let o = run(&[
+        "run",
+        s(&scenario),
+        "--out",
+        s(&with),
+        "--figures",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["run", s(&scenario), "--out", s(&without), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        entries(&without),
+        ["scenario.toml", "summary.json", "timeseries.csv"]
+    );
+    let listed = entries(&with);
+    for f in ["displacement", "spectrogram_dy", "spectrum_dy"] {
+        for ext in ["png", "svg"] {
+            assert!(
+                listed.contains(&format!("{f}.{ext}")),
+                "{f}.{ext} in {listed:?}"
+            );
+        }
+        let svg = std::fs::read_to_string(with.join(format!("{f}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("small"),
+            "{f}.svg names the case"
+        );
     }
 }
 

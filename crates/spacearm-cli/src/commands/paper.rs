@@ -37,9 +37,17 @@ struct Case {
     model: Model,
 }
 
+/// A finished case: its summary and its displacement (t s, dx mm, dy mm) for the overview.
+pub struct Finished {
+    pub summary: Summary,
+    pub t: Vec<f64>,
+    pub dx_mm: Vec<f64>,
+    pub dy_mm: Vec<f64>,
+}
+
 /// What became of one case.
 enum Outcome {
-    Done(Box<Summary>),
+    Done(Box<Finished>),
     Failed(CliError),
     /// Stopped because another case failed.
     Cancelled,
@@ -106,6 +114,23 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
             "some cases were not run (a worker thread stopped)"
         )));
     }
+
+    // the overview figure and the report
+    let overview: Vec<_> = summaries
+        .iter()
+        .map(|f| {
+            (
+                f.summary.name.clone(),
+                f.t.clone(),
+                f.dx_mm.clone(),
+                f.dy_mm.clone(),
+            )
+        })
+        .collect();
+    crate::figures::overview(staging.path(), &overview).failure()?;
+    let models: Vec<&Model> = cases.iter().map(|c| &c.model).collect();
+    crate::report::write(staging.path(), &models, &summaries).failure()?;
+    let summaries: Vec<Summary> = summaries.into_iter().map(|f| f.summary).collect();
 
     // the index, then put the whole directory in place
     let index = Index {
@@ -274,10 +299,16 @@ fn run_case(case: &Case, out: &Path, bar: Option<&ProgressBar>, cancel: &AtomicB
     let written = std::fs::create_dir(&dir)
         .with_context(|| format!("cannot create `{}`", dir.display()))
         .failure()
-        .and_then(|()| write_case(&dir, model, &case.file, &sim, wall_time_s));
-    match written {
-        Ok(summary) => Outcome::Done(Box::new(summary)),
-        Err(e) => Outcome::Failed(e),
+        .and_then(|()| write_case(&dir, model, &case.file, &sim, wall_time_s, true));
+    let series = crate::figures::displacement_mm(&sim).failure();
+    match (written, series) {
+        (Ok(summary), Ok((t, dx_mm, dy_mm))) => Outcome::Done(Box::new(Finished {
+            summary,
+            t,
+            dx_mm,
+            dy_mm,
+        })),
+        (Err(e), _) | (_, Err(e)) => Outcome::Failed(e),
     }
 }
 

@@ -30,7 +30,14 @@ pub fn run(args: &RunArgs) -> CliResult<()> {
         .map_err(|e| CliError::failure(e).context(format!("{}: simulation failed", model.name)))?;
 
     // write into the temporary directory, then put it in place
-    let summary = write_case(staging.path(), &model, &args.scenario, &sim, wall_time_s)?;
+    let summary = write_case(
+        staging.path(),
+        &model,
+        &args.scenario,
+        &sim,
+        wall_time_s,
+        args.figures,
+    )?;
     staging.commit()?;
 
     if !args.quiet {

@@ -1,0 +1,169 @@
+//! The figures of one case, and the overview grid of several.
+//!
+//! | file                      | content                                                         |
+//! |---------------------------|-----------------------------------------------------------------|
+//! | `displacement.{png,svg}`  | ender displacement x and y in the base frame (mm) against time  |
+//! | `spectrogram_dy.{png,svg}`| STFT amplitude of the y displacement (mm), like the paper's Figs. 3b, d, f |
+//! | `spectrum_dy.{png,svg}`   | amplitude spectrum of the y displacement, modal frequencies marked |
+//!
+//! Spectrogram: Hann window of 0.512 s, 93.75 % overlap, zero-padded to 8× the window, power
+//! scaling (a sine of amplitude A reads A²/2 mm², SciPy's `scaling='spectrum'`) shown in dB re
+//! 1 mm² over a 60 dB range, and *no* mean removal, so a static offset shows as a 0 Hz component
+//! as in the paper. Spectrum: Hann window over the whole record, mean removed,
+//! zero-padded to 4× the record.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use spacearm::Model;
+use spacearm::modes::Mode;
+use spacearm::simulate::Simulation;
+use spacearm_plot::{ColourScale, Marker, Panel, Series};
+use spacearm_signal::{
+    Detrend, SpectrogramScaling, SpectrumOptions, StftOptions, Window, amplitude_spectrum,
+    spectrogram,
+};
+
+/// Highest frequency shown in spectrograms and spectra (Hz): above the arm's second mode.
+pub const MAX_FREQ_HZ: f64 = 25.0;
+
+/// t (s), ender dx and dy (mm) of a simulation.
+pub fn displacement_mm(sim: &Simulation) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let col = |n: &str| {
+        sim.trajectory
+            .column(n)
+            .with_context(|| format!("the trajectory has no column `{n}`"))
+    };
+    let t = col("t")?.to_vec();
+    let dx = col("ender_dx")?.iter().map(|x| x * 1e3).collect();
+    let dy = col("ender_dy")?.iter().map(|x| x * 1e3).collect();
+    Ok((t, dx, dy))
+}
+
+/// Write the figures of one case into `dir` (PNG and SVG each).
+pub fn case_figures(
+    dir: &Path,
+    model: &Model,
+    sim: &Simulation,
+    modes: &[Mode],
+    modes_captured: Option<&[Mode]>,
+) -> Result<()> {
+    let (t, dx, dy) = displacement_mm(sim)?;
+    let fs = model.output_rate;
+    let name = &model.name;
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("displacement.{ext}"));
+        spacearm_plot::time_series(
+            &path,
+            &format!("{name}: ender displacement (base frame)"),
+            "Time (s)",
+            "Displacement (mm)",
+            &[
+                Series::new("ender x", t.clone(), dx.clone()),
+                Series::new("ender y", t.clone(), dy.clone()),
+            ],
+        )
+        .with_context(|| format!("cannot draw `{}`", path.display()))?;
+    }
+
+    // spectrogram of dy
+    let seg = ((0.512 * fs).round() as usize).clamp(2, dy.len());
+    let opts = StftOptions {
+        window: Window::Hann,
+        segment_len: seg,
+        overlap: seg - (seg / 16).max(1),
+        nfft: Some(8 * seg),
+        detrend: Detrend::None,
+        scaling: SpectrogramScaling::Power,
+    };
+    let sg = spectrogram(&dy, fs, &opts).context("spectrogram of ender_dy")?;
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("spectrogram_dy.{ext}"));
+        spacearm_plot::spectrogram(
+            &path,
+            &format!("{name}: spectrogram of the y displacement"),
+            &sg.times_s,
+            &sg.frequencies_hz,
+            &sg.values,
+            Some(MAX_FREQ_HZ),
+            ColourScale::Decibel { floor_db: -60.0 },
+            "Power (dB re 1 mm²)",
+        )
+        .with_context(|| format!("cannot draw `{}`", path.display()))?;
+    }
+
+    // amplitude spectrum of dy with the modal frequencies
+    let sp = amplitude_spectrum(
+        &dy,
+        fs,
+        &SpectrumOptions {
+            window: Window::Hann,
+            detrend: Detrend::Constant,
+            nfft: Some(4 * dy.len().next_power_of_two()),
+        },
+    )
+    .context("spectrum of ender_dy")?;
+    let mut markers: Vec<Marker> = modes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            Marker::new(
+                m.damped_frequency_hz,
+                format!("f{} = {:.2} Hz", i + 1, m.damped_frequency_hz),
+            )
+        })
+        .collect();
+    if let Some(mc) = modes_captured {
+        markers.extend(mc.iter().enumerate().map(|(i, m)| {
+            Marker::new(
+                m.damped_frequency_hz,
+                format!("f{}' = {:.2} Hz (captured)", i + 1, m.damped_frequency_hz),
+            )
+        }));
+    }
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("spectrum_dy.{ext}"));
+        spacearm_plot::spectrum(
+            &path,
+            &format!("{name}: amplitude spectrum of the y displacement (damped modes marked)"),
+            &sp.frequencies_hz,
+            &sp.amplitudes,
+            "Amplitude (mm)",
+            &markers,
+            Some(MAX_FREQ_HZ),
+            true,
+        )
+        .with_context(|| format!("cannot draw `{}`", path.display()))?;
+    }
+    Ok(())
+}
+
+/// One case of the overview: name, t (s), dx (mm), dy (mm).
+pub type OverviewCase = (String, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The overview grid: one panel per case (x and y displacement, mm), three columns.
+pub fn overview(dir: &Path, cases: &[OverviewCase]) -> Result<()> {
+    let panels: Vec<Panel> = cases
+        .iter()
+        .map(|(name, t, dx, dy)| Panel {
+            title: name.clone(),
+            x_label: "Time (s)".into(),
+            y_label: "Displacement (mm)".into(),
+            series: vec![
+                Series::new("ender x", t.clone(), dx.clone()),
+                Series::new("ender y", t.clone(), dy.clone()),
+            ],
+        })
+        .collect();
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("overview.{ext}"));
+        spacearm_plot::grid(
+            &path,
+            "Ender displacement of the paper's cases (base frame)",
+            &panels,
+            3,
+        )
+        .with_context(|| format!("cannot draw `{}`", path.display()))?;
+    }
+    Ok(())
+}
