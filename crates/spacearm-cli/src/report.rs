@@ -264,7 +264,7 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
     let freq_note = || -> String {
         match (bare.first(), captured.as_ref().and_then(|c| c.first())) {
             (Some(a), Some(c)) => format!(
-                "the stated arm's first damped mode is {:.2} Hz; 4.3 Hz is what the arm *with* the 1 kg target gives ({:.2} Hz) — see the fits below",
+                "the stated arm's first damped mode is {:.2} Hz; 4.3 Hz is what the arm with the 1 kg target gives ({:.2} Hz) — see the fits below",
                 a.damped_frequency_hz, c.damped_frequency_hz
             ),
             (Some(a), None) => format!(
