@@ -1120,3 +1120,57 @@ fn modes_prints_a_table_and_json() {
     let o = run(&["modes", "/nonexistent.toml"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn paper_report_compares_every_statement_and_fits_the_parameters() {
+    // the README's main command on the shipped cases
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("results");
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper");
+    let o = run(&["paper", "--scenarios", shipped, "--out", s(&out), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // one row per statement of §3.4.1–3.4.3, each with our value and a reason
+    for needle in [
+        "| 3.4.1 | E1-I1 | stabilizes at 0 after | ≈ 2.5 s |",
+        "| 3.4.1 | E1-I3 | frequency centre of y | 3.3 Hz |",
+        "| 3.4.2 | E2-I1 | offset at 3 s: y / x | 7.5 mm / ≈ 0 mm |",
+        "| 3.4.2 | E2-I3 | stabilizing time; offset y | ≈ 4 s; 11.5 mm |",
+        "| 3.4.3 | E3-I1 | periodic amplitude |",
+        "| 3.4.3 | E3-I3 | frequency centres of y | 2 Hz and 3.3 Hz |",
+    ] {
+        let line = md
+            .lines()
+            .find(|l| l.starts_with(needle))
+            .unwrap_or_else(|| panic!("no row {needle}"));
+        let cells: Vec<&str> = line.split(" | ").collect();
+        assert_eq!(cells.len(), 6, "{line}");
+        assert!(
+            cells[4].chars().any(|c| c.is_ascii_digit()),
+            "our value: {line}"
+        );
+        assert!(cells[5].len() > 20, "a reason: {line}");
+    }
+    // the fits: the stiffness that gives 4.3 Hz lies between 20 and 250 N·m/rad
+    let fit = md
+        .lines()
+        .find(|l| l.contains("first damped mode of the bare arm = 4.3 Hz"))
+        .unwrap();
+    let k: f64 = fit
+        .split("k = ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(k > 20.0 && k < 250.0, "{fit}");
+    // the E2-I1 offset in the report is the one in its summary
+    let sum = summary_without_wall_time(&out.join("E2-I1").join("summary.json"));
+    let off = sum["metrics"]["ender_dy"]["final_offset"].as_f64().unwrap();
+    assert!(
+        md.contains(&format!("{:.3} mm / ", off * 1e3)),
+        "offset {off} in the report"
+    );
+}
