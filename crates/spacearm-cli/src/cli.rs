@@ -24,6 +24,7 @@ pub enum Command {
     Paper(PaperArgs),
     Check(CheckArgs),
     Modes(ModesArgs),
+    Sweep(SweepArgs),
 }
 
 /// Simulate one scenario and write its output directory.
@@ -106,4 +107,32 @@ pub struct ModesArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Run a parameter sweep over any scalars of a scenario.
+///
+/// SWEEP.toml names a scenario (relative to the sweep file) and `[[parameter]]` tables, each
+/// with a `key` path into the resolved scenario (`joint[0].stiffness`, `link[1].mass`,
+/// `base.rotation.frequency`, `capture[0].mass`, indices from 0) and either `values = [...]` or
+/// `range = [low, high]` (with `count` in grid mode: evenly spaced, ends included). Mode `grid`
+/// runs every combination; mode `random` draws `samples` runs (seeded by `seed`). Every run is
+/// validated before anything runs. `DIR/results.csv` gets one row per run — `run`, the
+/// parameters, then the response metrics — in run order; a restarted sweep keeps the finished
+/// runs and does only the rest. `--shard K/N` runs only the runs with index ≡ K−1 (mod N);
+/// concatenating the shards' rows (without their headers) and sorting by `run` gives the
+/// unsharded result. Ctrl-C stops after the runs under way; exit code 1, rerun to resume.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML).
+    #[arg(value_name = "SWEEP.toml")]
+    pub sweep: PathBuf,
+    /// The output directory (created; an existing results.csv of the same sweep is resumed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Run only part K of N (1 ≤ K ≤ N).
+    #[arg(long, value_name = "K/N", value_parser = crate::commands::sweep::parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
 }

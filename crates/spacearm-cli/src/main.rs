@@ -33,6 +33,7 @@ fn main() -> ExitCode {
         Command::Paper(args) => commands::paper::paper(args),
         Command::Check(args) => commands::check::check(args),
         Command::Modes(args) => commands::modes::modes(args),
+        Command::Sweep(args) => commands::sweep::sweep(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -35,3 +35,20 @@ pub fn message(done_s: f64, total_s: f64) -> String {
 pub fn to_ms(t: f64) -> u64 {
     (t * 1e3).round().max(0.0) as u64
 }
+
+/// A bar over a number of runs (ensembles, sweeps), shown only on a terminal and unless `quiet`.
+pub fn count_bar(total: u64, quiet: bool, prefix: &str) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let style = ProgressStyle::with_template(
+        "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} runs, ETA {eta}",
+    )
+    .ok()?
+    .progress_chars("=> ");
+    let bar = ProgressBar::new(total)
+        .with_style(style)
+        .with_prefix(prefix.to_string());
+    bar.enable_steady_tick(Duration::from_millis(200));
+    Some(bar)
+}

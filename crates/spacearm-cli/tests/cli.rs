@@ -1174,3 +1174,169 @@ fn paper_report_compares_every_statement_and_fits_the_parameters() {
         "offset {off} in the report"
     );
 }
+
+/// A 4-run grid sweep over the small scenario, written next to it.
+fn small_sweep(dir: &Path, extra: &str) -> PathBuf {
+    write(dir, "small.toml", SMALL);
+    write(
+        dir,
+        "sweep.toml",
+        &format!(
+            "scenario = \"small.toml\"\nmode = \"grid\"\n[[parameter]]\nkey = \"joint[0].stiffness\"\nvalues = [200.0, 300]\n[[parameter]]\nkey = \"link[1].mass\"\nrange = [1.0, 3.0]\ncount = 2\n{extra}"
+        ),
+    )
+}
+
+fn rows(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn sweep_runs_every_combination_in_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(tmp.path(), "");
+    let out = tmp.path().join("out");
+    let o = run(&["sweep", s(&sweep), "--out", s(&out), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = rows(&out.join("results.csv"));
+    assert!(
+        r[0].starts_with("run,joint[0].stiffness,link[1].mass,ender_dx.peak_abs,"),
+        "{}",
+        r[0]
+    );
+    assert_eq!(r.len(), 5);
+    let params: Vec<(String, String)> = r[1..]
+        .iter()
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[1].to_string(), c[2].to_string())
+        })
+        .collect();
+    assert_eq!(
+        params,
+        [
+            ("200.0", "1.0"),
+            ("200.0", "3.0"),
+            ("300.0", "1.0"),
+            ("300.0", "3.0")
+        ]
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+    );
+    assert!(r[1..].iter().all(|l| l.ends_with(",ok")), "{r:?}");
+    // a stiffer joint 1 raises the first mode
+    let f = |l: &str| l.split(',').rev().nth(2).unwrap().parse::<f64>().unwrap();
+    assert!(f(&r[3]) > f(&r[1]));
+}
+
+#[test]
+fn sweep_shards_merge_to_the_unsharded_result_and_resume_after_a_crash() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(tmp.path(), "");
+    let full = tmp.path().join("full");
+    assert!(
+        run(&["sweep", s(&sweep), "--out", s(&full), "-q"])
+            .status
+            .success()
+    );
+    let mut merged = Vec::new();
+    for k in 1..=3 {
+        let out = tmp.path().join(format!("shard{k}"));
+        let o = run(&[
+            "sweep",
+            s(&sweep),
+            "--out",
+            s(&out),
+            "--shard",
+            &format!("{k}/3"),
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        merged.extend(rows(&out.join("results.csv")).into_iter().skip(1));
+    }
+    merged.sort_by_key(|l| l.split(',').next().unwrap().parse::<usize>().unwrap());
+    assert_eq!(merged, rows(&full.join("results.csv"))[1..]);
+    // a crash after two rows and half a third: the rerun keeps two, repairs and completes
+    let csv = std::fs::read_to_string(full.join("results.csv")).unwrap();
+    let lines: Vec<&str> = csv.split_inclusive('\n').collect();
+    let broken = tmp.path().join("broken");
+    std::fs::create_dir(&broken).unwrap();
+    let partial = format!(
+        "{}{}{}",
+        lines[0],
+        lines[1],
+        &lines[2][..lines[2].len() / 2]
+    );
+    std::fs::write(broken.join("results.csv"), partial).unwrap();
+    let o = run(&["sweep", s(&sweep), "--out", s(&broken), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(broken.join("results.csv")).unwrap(),
+        csv
+    );
+}
+
+#[test]
+fn sweep_refuses_a_bad_key_or_value_before_running() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (extra, needle) in [
+        (
+            "[[parameter]]\nkey = \"joint[5].stiffness\"\nvalues = [1.0]\n",
+            "joint[5].stiffness",
+        ),
+        (
+            "[[parameter]]\nkey = \"link[0].masss\"\nvalues = [1.0]\n",
+            "link[0].masss",
+        ),
+        (
+            "[[parameter]]\nkey = \"link[0].mass\"\nvalues = [-1.0]\n",
+            "link[0].mass",
+        ),
+        (
+            "[[parameter]]\nkey = \"solver.method\"\nvalues = [1.0]\n",
+            "solver.method",
+        ),
+    ] {
+        let sweep = small_sweep(tmp.path(), extra);
+        let out = tmp.path().join("bad");
+        let o = run(&["sweep", s(&sweep), "--out", s(&out), "-q"]);
+        assert_eq!(o.status.code(), Some(2), "{extra}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{}", stderr(&o));
+        assert!(!out.exists(), "nothing ran");
+    }
+}
+
+#[test]
+fn random_sweeps_are_reproducible() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "small.toml", SMALL);
+    let sweep = write(
+        tmp.path(),
+        "r.toml",
+        "scenario = \"small.toml\"\nmode = \"random\"\nsamples = 3\nseed = 7\n[[parameter]]\nkey = \"joint[1].stiffness\"\nrange = [100.0, 400.0]\n",
+    );
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    assert!(
+        run(&["sweep", s(&sweep), "--out", s(&a), "-q"])
+            .status
+            .success()
+    );
+    assert!(
+        run(&["sweep", s(&sweep), "--out", s(&b), "-q"])
+            .status
+            .success()
+    );
+    let (ra, rb) = (rows(&a.join("results.csv")), rows(&b.join("results.csv")));
+    assert_eq!(ra, rb);
+    let ks: Vec<f64> = ra[1..]
+        .iter()
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        ks.iter().all(|k| (100.0..=400.0).contains(k)) && ks[0] != ks[1],
+        "{ks:?}"
+    );
+}

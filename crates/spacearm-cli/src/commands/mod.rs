@@ -4,6 +4,7 @@ pub mod check;
 pub mod modes;
 pub mod paper;
 pub mod run;
+pub mod sweep;
 
 use std::path::Path;
 
