@@ -25,6 +25,7 @@ pub enum Command {
     Check(CheckArgs),
     Modes(ModesArgs),
     Sweep(SweepArgs),
+    Ensemble(EnsembleArgs),
 }
 
 /// Simulate one scenario and write its output directory.
@@ -132,6 +133,37 @@ pub struct SweepArgs {
     /// Run only part K of N (1 ≤ K ≤ N).
     #[arg(long, value_name = "K/N", value_parser = crate::commands::sweep::parse_shard)]
     pub shard: Option<(usize, usize)>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Monte Carlo ensemble over the scenario's random base disturbances.
+///
+/// Runs the scenario `--runs` times; run k gives every `[[base.disturbance]]` a seed derived
+/// from (`--seed`, k) with ChaCha8 (stream k), so the output depends only on the scenario, N and
+/// S — byte for byte, whatever the number of threads. Writes into DIR: `ensemble.csv` (per
+/// output time: mean, standard deviation and 5/50/95 % percentiles of ender_dx and ender_dy),
+/// `runs.csv` (one row of metrics per run, with its seeds), `psd.csv` (the ensemble-averaged
+/// Welch PSD of ender_dy), `band.png`/`psd.png` (and SVG) and `ensemble.json`. DIR is written
+/// atomically; Ctrl-C stops cleanly and writes nothing.
+#[derive(Debug, clap::Args)]
+pub struct EnsembleArgs {
+    /// The scenario file (TOML); it must have at least one [[base.disturbance]].
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+    /// Number of runs.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub runs: u32,
+    /// The ensemble seed S.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// The output directory (created or replaced).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Number of runs simulated at the same time [default: the number of available cores].
+    #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,

@@ -34,6 +34,7 @@ fn main() -> ExitCode {
         Command::Check(args) => commands::check::check(args),
         Command::Modes(args) => commands::modes::modes(args),
         Command::Sweep(args) => commands::sweep::sweep(args),
+        Command::Ensemble(args) => commands::ensemble::ensemble(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

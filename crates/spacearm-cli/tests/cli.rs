@@ -1340,3 +1340,85 @@ fn random_sweeps_are_reproducible() {
         "{ks:?}"
     );
 }
+
+/// A short scenario with a broad-band rotation-rate disturbance.
+const NOISY: &str = r#"name = "noisy"
+duration = 1.0
+output_rate = 100.0
+[initial]
+rates = [0.5, 0.5]
+[[base.disturbance]]
+channel = "rotation_rate"
+spectrum = "band"
+low = 0.5
+high = 10.0
+rms = 0.2
+seed = 1
+"#;
+
+#[test]
+fn ensembles_do_not_depend_on_the_thread_count_and_follow_the_seed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = write(tmp.path(), "noisy.toml", NOISY);
+    let out = |name: &str, jobs: &str, seed: &str| {
+        let dir = tmp.path().join(name);
+        let o = run(&[
+            "ensemble",
+            s(&sc),
+            "--runs",
+            "6",
+            "--seed",
+            seed,
+            "-j",
+            jobs,
+            "--out",
+            s(&dir),
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        dir
+    };
+    let (one, two, other) = (
+        out("one", "1", "5"),
+        out("two", "2", "5"),
+        out("other", "2", "6"),
+    );
+    for f in [
+        "ensemble.csv",
+        "runs.csv",
+        "psd.csv",
+        "band.png",
+        "psd.png",
+        "band.svg",
+    ] {
+        assert_eq!(
+            std::fs::read(one.join(f)).unwrap(),
+            std::fs::read(two.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert_ne!(
+        std::fs::read(one.join("runs.csv")).unwrap(),
+        std::fs::read(other.join("runs.csv")).unwrap()
+    );
+    // the statistics are those of the runs: 6 rows of metrics, and a mean between p05 and p95
+    let runs = rows(&one.join("runs.csv"));
+    assert_eq!(runs.len(), 7);
+    assert!(runs[0].starts_with("run,seed0,ender_dx.peak_abs"));
+    let ens = rows(&one.join("ensemble.csv"));
+    assert_eq!(ens.len(), 1 + 101);
+    let last: Vec<f64> = ens[100].split(',').map(|x| x.parse().unwrap()).collect();
+    let (mean, std, p05, p95) = (last[6], last[7], last[8], last[10]);
+    assert!(p05 <= mean && mean <= p95 && std > 0.0, "{:?}", last);
+}
+
+#[test]
+fn an_ensemble_needs_a_disturbance() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = write(tmp.path(), "small.toml", SMALL);
+    let dir = tmp.path().join("e");
+    let o = run(&["ensemble", s(&sc), "--runs", "3", "--out", s(&dir), "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("base.disturbance"), "{}", stderr(&o));
+    assert!(!dir.exists());
+}

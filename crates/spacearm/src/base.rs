@@ -3,6 +3,12 @@
 //! The base is much heavier than the arm, so its motion is prescribed and the arm does not move it.
 //! Frames: W is the inertial world frame, B the base frame, with origin O on the axis of joint 1
 //! and rotated by θ₀(t) about z relative to W, θ₀(0) = 0.
+//!
+//! The deterministic motion below may carry random disturbances ([`crate::disturbance`]); each
+//! adds to one channel (ω_z or a component of a_W) together with its exact integral and
+//! derivative, so θ₀, ω_z, α_z (and v_W, a_W) stay consistent.
+
+use crate::disturbance::{Channel, Disturbance};
 
 /// The prescribed base motion.
 ///
@@ -13,6 +19,9 @@
 /// θ₀(t)   = A/(2π f)·(sin(2π f t + φ) − sin φ)    (rad; θ₀(0) = 0)
 /// α_z(t)  = −2π f·A·sin(2π f t + φ)               (rad/s²)
 /// ```
+///
+/// plus, for every disturbance, δω (its integral δθ₀, its derivative δα) or δa_x, δa_y (their
+/// integrals δv_x, δv_y), all zero-integral at t = 0 so that θ₀(0) = 0 and v_W(0) = `velocity`.
 ///
 /// A constant velocity has no inertial effect on the arm (Excitation 1); it is kept so that the
 /// output records the case as the paper states it, and for the capture of a target whose velocity
@@ -25,6 +34,8 @@ pub struct BaseMotion {
     pub acceleration: [f64; 2],
     /// Periodic rotation about z, if any.
     pub rotation: Option<BaseRotation>,
+    /// Random disturbances, added to the motion above (realizations drawn when built).
+    pub disturbances: Vec<Disturbance>,
 }
 
 /// Periodic base rotation rate `ω_z(t) = rate_amplitude·cos(2π·frequency·t + phase)`.
@@ -60,6 +71,7 @@ impl BaseMotion {
             velocity: [0.0; 2],
             acceleration: [0.0; 2],
             rotation: None,
+            disturbances: vec![],
         }
     }
 
@@ -82,12 +94,34 @@ impl BaseMotion {
             s.angle = r.rate_amplitude / w * (sn - r.phase.sin());
             s.alpha = -r.rate_amplitude * w * sn;
         }
+        for dist in &self.disturbances {
+            // δω, δθ₀ = ∫δω, δα = δω̇; or δa and δv = ∫δa
+            let x = dist.sample(t);
+            match dist.channel() {
+                Channel::RotationRate => {
+                    s.angle += x.integral;
+                    s.rate += x.value;
+                    s.alpha += x.derivative;
+                }
+                Channel::AccelerationX => {
+                    s.accel_w[0] += x.value;
+                    s.velocity_w[0] += x.integral;
+                }
+                Channel::AccelerationY => {
+                    s.accel_w[1] += x.value;
+                    s.velocity_w[1] += x.integral;
+                }
+            }
+        }
         s
     }
 
-    /// True when the base frame is inertial (no acceleration, no rotation).
+    /// True when the base frame is inertial (no acceleration, no rotation, no disturbance of
+    /// non-zero amplitude).
     pub fn is_inertial(&self) -> bool {
-        self.acceleration == [0.0, 0.0] && self.rotation.is_none_or(|r| r.rate_amplitude == 0.0)
+        self.acceleration == [0.0, 0.0]
+            && self.rotation.is_none_or(|r| r.rate_amplitude == 0.0)
+            && self.disturbances.iter().all(Disturbance::is_zero)
     }
 }
 
@@ -105,6 +139,7 @@ mod tests {
                 frequency: 1.3,
                 phase: 0.4,
             }),
+            disturbances: vec![],
         };
         assert_eq!(b.state(0.0).angle, 0.0);
         let h = 1e-6;

@@ -45,6 +45,20 @@ impl ModelError {
         }
     }
 
+    /// The same error about `prefix.key` (a key of a sub-table, reported from the whole file).
+    pub fn prefixed(mut self, prefix: &str) -> ModelError {
+        let key = match &mut self {
+            ModelError::NonPositive { key, .. }
+            | ModelError::Negative { key, .. }
+            | ModelError::NonFinite { key, .. }
+            | ModelError::WrongLength { key, .. }
+            | ModelError::OutsideInterval { key, .. }
+            | ModelError::Invalid { key, .. } => key,
+        };
+        *key = format!("{prefix}.{key}");
+        self
+    }
+
     /// The key path the error is about.
     pub fn key(&self) -> &str {
         match self {

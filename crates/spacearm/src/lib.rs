@@ -28,6 +28,7 @@ pub mod base;
 pub mod capture;
 pub mod closed_form;
 pub mod data;
+pub mod disturbance;
 pub mod dynamics;
 pub mod error;
 pub mod friction;
@@ -43,6 +44,7 @@ pub mod spring;
 
 pub use base::{BaseMotion, BaseRotation, BaseState};
 pub use data::Data;
+pub use disturbance::{Disturbance, DisturbanceSample};
 pub use dynamics::forward;
 pub use error::{ModelError, SimError};
 pub use friction::Friction;

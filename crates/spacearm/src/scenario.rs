@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::base::{BaseMotion, BaseRotation};
+use crate::disturbance::{Channel, Disturbance, Spectrum};
 use crate::error::ModelError;
 use crate::friction::Friction;
 use crate::loads::LoadPulse;
@@ -135,6 +136,8 @@ pub struct BaseSpec {
     pub acceleration: Option<Vec<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation: Option<RotationSpec>,
+    #[serde(default, rename = "disturbance", skip_serializing_if = "Vec::is_empty")]
+    pub disturbances: Vec<DisturbanceSpec>,
 }
 
 /// `[base.rotation]`.
@@ -145,6 +148,29 @@ pub struct RotationSpec {
     pub frequency: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase: Option<f64>,
+}
+
+/// `[[base.disturbance]]`: `spectrum` selects the PSD shape; only that shape's keys are allowed.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSpec {
+    pub channel: String,
+    pub spectrum: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub low: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub high: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandwidth: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequencies: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub psd: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms: Option<f64>,
+    pub seed: u64,
 }
 
 /// `[[load]]`.
@@ -523,6 +549,79 @@ fn friction(key: &str, f: &FrictionSpec) -> Result<Friction, ModelError> {
     })
 }
 
+fn disturbance(key: &str, d: &DisturbanceSpec, duration: f64) -> Result<Disturbance, ModelError> {
+    let channel = Channel::from_name(&d.channel).ok_or_else(|| ModelError::Invalid {
+        key: format!("{key}.channel"),
+        message: format!(
+            "unknown channel \"{}\"; expected one of {}",
+            d.channel,
+            Channel::ALL.map(|c| format!("\"{}\"", c.name())).join(", ")
+        ),
+    })?;
+    let present: [(&str, bool); 6] = [
+        ("low", d.low.is_some()),
+        ("high", d.high.is_some()),
+        ("centre", d.centre.is_some()),
+        ("bandwidth", d.bandwidth.is_some()),
+        ("frequencies", d.frequencies.is_some()),
+        ("psd", d.psd.is_some()),
+    ];
+    let allowed: &[&str] = match d.spectrum.as_str() {
+        "band" => &["low", "high"],
+        "peak" => &["centre", "bandwidth"],
+        "table" => &["frequencies", "psd"],
+        other => {
+            return Err(ModelError::Invalid {
+                key: format!("{key}.spectrum"),
+                message: format!(
+                    "unknown spectrum \"{other}\"; expected one of \"band\", \"peak\", \"table\""
+                ),
+            });
+        }
+    };
+    for (name, given) in present {
+        if given && !allowed.contains(&name) {
+            return Err(ModelError::Invalid {
+                key: format!("{key}.{name}"),
+                message: format!(
+                    "not a key of spectrum \"{}\" (its keys: {}, rms)",
+                    d.spectrum,
+                    allowed.join(", ")
+                ),
+            });
+        }
+    }
+    let required = |name: &str, v: Option<f64>| {
+        v.ok_or_else(|| ModelError::Invalid {
+            key: format!("{key}.{name}"),
+            message: format!("missing: spectrum \"{}\" needs it", d.spectrum),
+        })
+    };
+    let spectrum = match d.spectrum.as_str() {
+        "band" => Spectrum::Band {
+            low: d.low.unwrap_or(0.0),
+            high: required("high", d.high)?,
+        },
+        "peak" => Spectrum::Peak {
+            centre: required("centre", d.centre)?,
+            bandwidth: required("bandwidth", d.bandwidth)?,
+        },
+        _ => {
+            let list = |name: &str, v: &Option<Vec<f64>>| {
+                v.clone().ok_or_else(|| ModelError::Invalid {
+                    key: format!("{key}.{name}"),
+                    message: "missing: spectrum \"table\" needs it".into(),
+                })
+            };
+            Spectrum::Table {
+                frequencies: list("frequencies", &d.frequencies)?,
+                psd: list("psd", &d.psd)?,
+            }
+        }
+    };
+    Disturbance::new(channel, spectrum, d.rms, d.seed, duration).map_err(|e| e.prefixed(key))
+}
+
 impl Model {
     /// Validate a parsed scenario and fill in its defaults.
     pub fn new(spec: &Scenario) -> Result<Model, ModelError> {
@@ -651,6 +750,12 @@ impl Model {
                     phase: finite("base.rotation.phase", r.phase.unwrap_or(0.0))?,
                 }),
             },
+            disturbances: b
+                .disturbances
+                .iter()
+                .enumerate()
+                .map(|(i, d)| disturbance(&format!("base.disturbance[{i}]"), d, duration))
+                .collect::<Result<_, _>>()?,
         };
 
         let in_interval = |key: String, t: f64| -> Result<f64, ModelError> {
@@ -813,6 +918,35 @@ impl Model {
                     frequency: r.frequency,
                     phase: Some(r.phase),
                 }),
+                disturbances: self
+                    .base
+                    .disturbances
+                    .iter()
+                    .map(|d| {
+                        let mut s = DisturbanceSpec {
+                            channel: d.channel().name().into(),
+                            spectrum: d.spectrum().name().into(),
+                            rms: d.rms(),
+                            seed: d.seed(),
+                            ..Default::default()
+                        };
+                        match d.spectrum() {
+                            Spectrum::Band { low, high } => {
+                                s.low = Some(*low);
+                                s.high = Some(*high);
+                            }
+                            Spectrum::Peak { centre, bandwidth } => {
+                                s.centre = Some(*centre);
+                                s.bandwidth = Some(*bandwidth);
+                            }
+                            Spectrum::Table { frequencies, psd } => {
+                                s.frequencies = Some(frequencies.clone());
+                                s.psd = Some(psd.clone());
+                            }
+                        }
+                        s
+                    })
+                    .collect(),
             }),
             links: self
                 .links

@@ -170,6 +170,7 @@ fn everything_model(method: Method) -> Model {
             frequency: 1.0,
             phase: 0.3,
         }),
+        disturbances: vec![],
     };
     m.loads = vec![
         LoadPulse {

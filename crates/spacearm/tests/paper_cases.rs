@@ -120,3 +120,39 @@ fn excitation_3_becomes_periodic_with_the_base_period() {
         );
     }
 }
+
+#[test]
+fn random_excitations_shake_the_ender_by_about_5_mm() {
+    // §3.4.4–5: after the transient, the ender_dy of Excitations 4 and 5 "oscillate in the range
+    // from −5 mm to 5 mm". The paper gives the disturbances' shapes but not their levels; the
+    // scenario files choose the rms to match (their comments quote the measured ranges). This
+    // documents the choice: the largest |dy| over the last 4 s is within a factor 2 of 5 mm, and
+    // at least twice what Excitation 3 alone leaves (±0.9 mm, ±1.4 mm with the target), so the
+    // disturbance, not the periodic base rotation, sets it.
+    for exc in ["E4", "E5"] {
+        for imp in ["I1", "I2", "I3"] {
+            let name = format!("{exc}-{imp}");
+            let m = case(&name);
+            assert_eq!(m.base.disturbances.len(), 1, "{name}");
+            let late = |m: &Model| {
+                let s = simulate(m).unwrap();
+                tail(s.trajectory.column("ender_dy").unwrap(), 4000)
+                    .iter()
+                    .fold(0.0f64, |a, x| a.max(x.abs()))
+            };
+            let peak = late(&m);
+            assert!(
+                (2.5e-3..=10e-3).contains(&peak),
+                "{name}: late max |dy| = {} mm",
+                peak * 1e3
+            );
+            let periodic = late(&case(&format!("E3-{imp}")));
+            assert!(
+                peak > 2.0 * periodic,
+                "{name}: {} mm vs Excitation 3 alone {} mm",
+                peak * 1e3,
+                periodic * 1e3
+            );
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! The subcommands.
 
 pub mod check;
+pub mod ensemble;
 pub mod modes;
 pub mod paper;
 pub mod run;

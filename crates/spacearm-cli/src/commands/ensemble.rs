@@ -1,0 +1,399 @@
+//! `spacearm ensemble SCENARIO.toml --runs N --seed S --out DIR`: Monte Carlo over the random
+//! base disturbances.
+//!
+//! Run k (0-based) replaces the seed of every `[[base.disturbance]]` j of the scenario by the
+//! j-th 64-bit draw (shifted right by one bit, since a scenario's seed is a TOML integer) of
+//! ChaCha8 seeded with S on stream k, so each run is independent of the
+//! others, of the thread that runs it and of the number of runs. Results are kept per run and
+//! reduced in run order, so the output is byte-identical for any number of threads.
+//!
+//! | file           | content                                                                  |
+//! |----------------|--------------------------------------------------------------------------|
+//! | `ensemble.csv` | per output time: mean, standard deviation (n−1), 5/50/95 % percentiles of `ender_dx`, `ender_dy` (m) |
+//! | `runs.csv`     | one row per run: `run`, the disturbance seeds, the response metrics        |
+//! | `psd.csv`      | the ensemble-averaged one-sided Welch PSD of `ender_dy` (m²/Hz)            |
+//! | `band.{png,svg}`, `psd.{png,svg}` | the percentile band of `ender_dy` over time; the averaged PSD |
+//! | `ensemble.json`| the settings, counts and wall time                                       |
+//!
+//! Percentiles: linear interpolation between order statistics (NumPy's default, "linear").
+//! Welch: Hann, 2 s segments (or the whole record if shorter), 50 % overlap, mean removed.
+
+use std::io::Write;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use anyhow::{Context, anyhow};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use serde::Serialize;
+use spacearm::Model;
+
+use crate::cli::EnsembleArgs;
+use crate::error::{CliError, CliResult, ResultExt};
+use crate::staging::Staging;
+use crate::summary::signal_metrics;
+
+/// Largest number of stored samples (runs × samples × 2 signals), about 2 GB of f64.
+const MAX_STORED: usize = 250_000_000;
+
+/// The seeds of the disturbances of run `k`, derived from the ensemble seed.
+pub fn run_seeds(seed: u64, k: u64, count: usize) -> Vec<u64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(k);
+    // 63 bits: a scenario seed is a TOML integer (i64)
+    (0..count).map(|_| rng.next_u64() >> 1).collect()
+}
+
+/// One finished run.
+struct RunResult {
+    seeds: Vec<u64>,
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    row: String,
+    psd: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct EnsembleJson<'a> {
+    name: &'a str,
+    spacearm_version: &'a str,
+    runs: usize,
+    seed: u64,
+    disturbances: usize,
+    samples: usize,
+    seed_derivation: &'a str,
+    wall_time_s: f64,
+}
+
+/// Run the ensemble into `args.out`, atomically.
+pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
+    let model = super::load_scenario(&args.scenario)?;
+    let spec = model.to_scenario();
+    let n_dist = spec.base.as_ref().map_or(0, |b| b.disturbances.len());
+    if n_dist == 0 {
+        return Err(CliError::bad_input(anyhow!(
+            "{}: base.disturbance: the scenario has no [[base.disturbance]]; every run would be the same",
+            args.scenario.display()
+        )));
+    }
+    let runs = args.runs as usize;
+    let samples = model.sample_count();
+    if runs.saturating_mul(samples).saturating_mul(2) > MAX_STORED {
+        return Err(CliError::bad_input(anyhow!(
+            "--runs {runs} × {samples} samples is too much to hold (at most {MAX_STORED} stored values); use fewer runs or a lower output_rate"
+        )));
+    }
+    // build every run's model up front: a bad derived model is a bug, not a user mistake
+    let models: Vec<(Vec<u64>, Model)> = (0..runs as u64)
+        .map(|k| {
+            let seeds = run_seeds(args.seed, k, n_dist);
+            let mut s = spec.clone();
+            if let Some(b) = &mut s.base {
+                for (d, &sd) in b.disturbances.iter_mut().zip(&seeds) {
+                    d.seed = sd;
+                }
+            }
+            let mut m = Model::new(&s).map_err(|e| anyhow!("run {k}: {e}"))?;
+            m.name = format!("{}-run{k}", model.name);
+            Ok((seeds, m))
+        })
+        .collect::<anyhow::Result<_>>()
+        .failure()?;
+    let staging = Staging::begin(&args.out)?;
+    let start = std::time::Instant::now();
+
+    let stop = std::sync::Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let bar = crate::progress::count_bar(runs as u64, args.quiet, "ensemble");
+    let slots: Vec<Mutex<Option<anyhow::Result<RunResult>>>> =
+        (0..runs).map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let jobs = args
+        .jobs
+        .map(usize::from)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, runs.max(1));
+    let worker = || loop {
+        let i = next.fetch_add(1, Ordering::SeqCst);
+        if i >= runs || stop.load(Ordering::SeqCst) {
+            break;
+        }
+        let (seeds, m) = &models[i];
+        let r = one_run(i, seeds, m, &stop);
+        if r.is_err() {
+            stop.store(true, Ordering::SeqCst);
+        }
+        if let Ok(mut s) = slots[i].lock() {
+            *s = Some(r);
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(worker);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let mut results = Vec::with_capacity(runs);
+    for (i, slot) in slots.into_iter().enumerate() {
+        match slot.into_inner().ok().flatten() {
+            Some(Ok(r)) => results.push(r),
+            Some(Err(e)) => return Err(CliError::failure(e.context(format!("run {i}")))),
+            None => {
+                return Err(CliError::failure(anyhow!(
+                    "interrupted: {} of {runs} runs finished; nothing was written",
+                    results.len()
+                )));
+            }
+        }
+    }
+
+    // reduce in run order
+    let out = staging.path();
+    let t = model.sample_times();
+    write_ensemble_csv(&out.join("ensemble.csv"), &t, &results).failure()?;
+    write_runs_csv(&out.join("runs.csv"), n_dist, &results).failure()?;
+    let freqs = psd_frequencies(&model, samples);
+    let mean_psd: Vec<f64> = (0..freqs.len())
+        .map(|k| results.iter().map(|r| r.psd[k]).sum::<f64>() / results.len() as f64)
+        .collect();
+    {
+        let mut s = String::from("frequency_hz,ender_dy_psd\n");
+        for (f, p) in freqs.iter().zip(&mean_psd) {
+            s.push_str(&format!("{f},{p}\n"));
+        }
+        std::fs::write(out.join("psd.csv"), s)
+            .context("cannot write psd.csv")
+            .failure()?;
+    }
+    // figures
+    let (mut lo, mut med, mut hi) = (Vec::new(), Vec::new(), Vec::new());
+    let mut col = vec![0.0; results.len()];
+    for k in 0..samples {
+        for (c, r) in col.iter_mut().zip(&results) {
+            *c = r.dy[k] * 1e3;
+        }
+        col.sort_by(f64::total_cmp);
+        lo.push(percentile(&col, 5.0));
+        med.push(percentile(&col, 50.0));
+        hi.push(percentile(&col, 95.0));
+    }
+    for ext in ["png", "svg"] {
+        let p = out.join(format!("band.{ext}"));
+        spacearm_plot::band(
+            &p,
+            &format!("{}: ender y displacement over {runs} runs", model.name),
+            "Time (s)",
+            "Displacement (mm)",
+            &t,
+            &lo,
+            &med,
+            &hi,
+            "5–95 % of runs",
+        )
+        .with_context(|| format!("cannot draw `{}`", p.display()))
+        .failure()?;
+        let p = out.join(format!("psd.{ext}"));
+        let psd_mm: Vec<f64> = mean_psd.iter().map(|x| x * 1e6).collect();
+        spacearm_plot::spectrum(
+            &p,
+            &format!(
+                "{}: ensemble-averaged PSD of the y displacement",
+                model.name
+            ),
+            &freqs,
+            &psd_mm,
+            "PSD (mm²/Hz)",
+            &[],
+            Some(crate::figures::MAX_FREQ_HZ),
+            true,
+        )
+        .with_context(|| format!("cannot draw `{}`", p.display()))
+        .failure()?;
+    }
+    crate::output::write_json(
+        &out.join("ensemble.json"),
+        &EnsembleJson {
+            name: &model.name,
+            spacearm_version: crate::summary::SPACEARM_VERSION,
+            runs,
+            seed: args.seed,
+            disturbances: n_dist,
+            samples,
+            seed_derivation: "run k, disturbance j: the j-th next_u64() >> 1 of ChaCha8Rng::seed_from_u64(seed) on stream k",
+            wall_time_s: start.elapsed().as_secs_f64(),
+        },
+    )
+    .failure()?;
+    staging.commit()?;
+    if !args.quiet {
+        super::note(&format!(
+            "ensemble: {runs} runs of {} in {:.2} s -> {}",
+            model.name,
+            start.elapsed().as_secs_f64(),
+            args.out.display()
+        ));
+    }
+    Ok(())
+}
+
+fn welch_options(model: &Model, samples: usize) -> spacearm_signal::WelchOptions {
+    let seg = ((2.0 * model.output_rate).round() as usize).clamp(2, samples.max(2));
+    spacearm_signal::WelchOptions::new(seg)
+}
+
+fn psd_frequencies(model: &Model, samples: usize) -> Vec<f64> {
+    let o = welch_options(model, samples);
+    spacearm_signal::one_sided_frequencies(o.nfft.unwrap_or(o.segment_len), model.output_rate)
+}
+
+fn one_run(i: usize, seeds: &[u64], m: &Model, stop: &AtomicBool) -> anyhow::Result<RunResult> {
+    let sim = spacearm::simulate_with_progress(m, &mut |_| !stop.load(Ordering::SeqCst))
+        .map_err(|e| anyhow!("simulation failed: {e}"))?;
+    let dx = sim
+        .trajectory
+        .column("ender_dx")
+        .context("ender_dx")?
+        .to_vec();
+    let dy = sim
+        .trajectory
+        .column("ender_dy")
+        .context("ender_dy")?
+        .to_vec();
+    let mut row = vec![i.to_string()];
+    row.extend(seeds.iter().map(|s| s.to_string()));
+    for x in [&dx, &dy] {
+        let s = signal_metrics(x, m.output_rate, &m.analysis)?;
+        let f = s
+            .dominant_frequencies
+            .iter()
+            .find(|p| p.frequency_hz > 0.5)
+            .map_or(f64::NAN, |p| p.frequency_hz);
+        for v in [
+            s.peak_abs,
+            s.final_offset,
+            s.final_amplitude,
+            s.settling_time,
+            f,
+        ] {
+            row.push(v.to_string());
+        }
+    }
+    let psd = spacearm_signal::welch(&dy, m.output_rate, &welch_options(m, dy.len()))
+        .context("Welch PSD of ender_dy")?
+        .psd;
+    Ok(RunResult {
+        seeds: seeds.to_vec(),
+        dx,
+        dy,
+        row: row.join(",") + "\n",
+        psd,
+    })
+}
+
+/// The p-th percentile of sorted data, linear between order statistics.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * p / 100.0;
+    let (lo, frac) = (h.floor() as usize, h - h.floor());
+    let hi = (lo + 1).min(sorted.len() - 1);
+    sorted[lo] + frac * (sorted[hi] - sorted[lo])
+}
+
+fn write_ensemble_csv(path: &std::path::Path, t: &[f64], runs: &[RunResult]) -> anyhow::Result<()> {
+    let mut w = std::io::BufWriter::new(
+        std::fs::File::create(path)
+            .with_context(|| format!("cannot create `{}`", path.display()))?,
+    );
+    let mut header = vec!["t".to_string()];
+    for s in ["ender_dx", "ender_dy"] {
+        for q in ["mean", "std", "p05", "p50", "p95"] {
+            header.push(format!("{s}_{q}"));
+        }
+    }
+    writeln!(w, "{}", header.join(","))?;
+    let n = runs.len() as f64;
+    let mut col = vec![0.0; runs.len()];
+    for (k, tk) in t.iter().enumerate() {
+        write!(w, "{tk}")?;
+        for pick in [0, 1] {
+            for (c, r) in col.iter_mut().zip(runs) {
+                *c = if pick == 0 { r.dx[k] } else { r.dy[k] };
+            }
+            let mean = col.iter().sum::<f64>() / n;
+            let var = if runs.len() > 1 {
+                col.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0)
+            } else {
+                0.0
+            };
+            col.sort_by(f64::total_cmp);
+            write!(
+                w,
+                ",{mean},{},{},{},{}",
+                var.sqrt(),
+                percentile(&col, 5.0),
+                percentile(&col, 50.0),
+                percentile(&col, 95.0)
+            )?;
+        }
+        writeln!(w)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn write_runs_csv(path: &std::path::Path, n_dist: usize, runs: &[RunResult]) -> anyhow::Result<()> {
+    let mut s = String::from("run");
+    for j in 0..n_dist {
+        s.push_str(&format!(",seed{j}"));
+    }
+    for m in crate::commands::sweep::METRICS.iter().take(10) {
+        s.push(',');
+        s.push_str(m);
+    }
+    s.push('\n');
+    for r in runs {
+        debug_assert_eq!(r.seeds.len(), n_dist);
+        s.push_str(&r.row);
+    }
+    std::fs::write(path, s).with_context(|| format!("cannot write `{}`", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_interpolate_linearly_like_numpy() {
+        // numpy.percentile([1, 2, 3, 4], [0, 5, 50, 95, 100]) = [1, 1.15, 2.5, 3.85, 4]
+        let x = [1.0, 2.0, 3.0, 4.0];
+        for (p, want) in [
+            (0.0, 1.0),
+            (5.0, 1.15),
+            (50.0, 2.5),
+            (95.0, 3.85),
+            (100.0, 4.0),
+        ] {
+            assert!((percentile(&x, p) - want).abs() < 1e-12, "p{p}");
+        }
+        assert!(percentile(&[], 50.0).is_nan());
+    }
+
+    #[test]
+    fn run_seeds_are_distinct_and_fit_a_toml_integer() {
+        let a = run_seeds(1, 0, 3);
+        let b = run_seeds(1, 1, 3);
+        assert_eq!(a, run_seeds(1, 0, 3));
+        assert_ne!(a, b);
+        assert!(a.iter().chain(&b).all(|&s| s <= i64::MAX as u64));
+    }
+}
