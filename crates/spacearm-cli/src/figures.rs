@@ -138,6 +138,75 @@ pub fn case_figures(
     Ok(())
 }
 
+/// Figures of each random base disturbance (the paper's Figs. 6 and 8): its time history
+/// `disturbance{j}.{png,svg}` and its PSD `disturbance{j}_psd.{png,svg}` — the Welch estimate
+/// of the realization beside the target S(f_k) = A_k²/(2Δf). Returns the file stems written.
+pub fn disturbance_figures(dir: &Path, model: &Model) -> Result<Vec<String>> {
+    let t = model.sample_times();
+    let fs = model.output_rate;
+    let mut stems = Vec::new();
+    for (j, d) in model.base.disturbances.iter().enumerate() {
+        let (label, unit) = match d.channel() {
+            spacearm::disturbance::Channel::RotationRate => ("rotation rate δω_z", "rad/s"),
+            spacearm::disturbance::Channel::AccelerationX => ("acceleration δa_x", "m/s²"),
+            spacearm::disturbance::Channel::AccelerationY => ("acceleration δa_y", "m/s²"),
+        };
+        let x: Vec<f64> = t.iter().map(|&tk| d.sample(tk).value).collect();
+        let stem = format!("disturbance{j}");
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{stem}.{ext}"));
+            spacearm_plot::time_series(
+                &path,
+                &format!(
+                    "{}: base disturbance {j} ({}, seed {})",
+                    model.name,
+                    d.spectrum().name(),
+                    d.seed()
+                ),
+                "Time (s)",
+                &format!("{label} ({unit})"),
+                &[Series::new(label, t.clone(), x.clone())],
+            )
+            .with_context(|| format!("cannot draw `{}`", path.display()))?;
+        }
+        // PSD: Welch of the realization (4 s segments or the record) and the target
+        let seg = ((4.0 * fs).round() as usize).clamp(2, x.len());
+        let w = spacearm_signal::welch(&x, fs, &spacearm_signal::WelchOptions::new(seg))
+            .context("Welch PSD of the disturbance")?;
+        let df = d.frequency_step();
+        let (tf, tp): (Vec<f64>, Vec<f64>) = d
+            .components()
+            .map(|(f, a, _)| (f, a * a / (2.0 * df)))
+            .unzip();
+        let fmax = tf.last().copied().unwrap_or(MAX_FREQ_HZ) * 1.5;
+        let keep = |f: &f64| *f <= fmax;
+        let (wf, wp): (Vec<f64>, Vec<f64>) = w
+            .frequencies_hz
+            .iter()
+            .zip(&w.psd)
+            .filter(|(f, _)| keep(f))
+            .map(|(f, p)| (*f, *p))
+            .unzip();
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{stem}_psd.{ext}"));
+            spacearm_plot::time_series(
+                &path,
+                &format!("{}: PSD of base disturbance {j}", model.name),
+                "Frequency (Hz)",
+                &format!("PSD (({unit})²/Hz)"),
+                &[
+                    Series::new("realization (Welch)", wf.clone(), wp.clone()),
+                    Series::new("target", tf.clone(), tp.clone()),
+                ],
+            )
+            .with_context(|| format!("cannot draw `{}`", path.display()))?;
+        }
+        stems.push(stem.clone());
+        stems.push(format!("{stem}_psd"));
+    }
+    Ok(stems)
+}
+
 /// One case of the overview: name, t (s), dx (mm), dy (mm).
 pub type OverviewCase = (String, Vec<f64>, Vec<f64>, Vec<f64>);
 

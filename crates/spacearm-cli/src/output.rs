@@ -49,6 +49,7 @@ pub fn write_case(
         let modes = spacearm::modes::modes(model);
         let captured = spacearm::modes::modes_captured(model);
         crate::figures::case_figures(dir, model, sim, &modes, captured.as_deref()).failure()?;
+        crate::figures::disturbance_figures(dir, model).failure()?;
     }
     Ok(summary)
 }

@@ -89,6 +89,43 @@ fn first_damped(modes: &[Mode]) -> f64 {
     modes.first().map_or(f64::NAN, |m| m.damped_frequency_hz)
 }
 
+/// The y range (mm) over the second half of a run, and the frequency below which 99 % of that
+/// half's (mean-removed, Hann-windowed) spectral power lies.
+fn late_range_and_band(c: &Finished) -> Result<(f64, f64, f64)> {
+    let t_end = c.t.last().copied().unwrap_or(0.0);
+    let late: Vec<f64> =
+        c.t.iter()
+            .zip(&c.dy_mm)
+            .filter(|(t, _)| **t >= t_end / 2.0)
+            .map(|(_, y)| *y)
+            .collect();
+    let lo = late.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = late.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let fs = if c.t.len() > 1 {
+        1.0 / (c.t[1] - c.t[0])
+    } else {
+        1.0
+    };
+    let sp = spacearm_signal::amplitude_spectrum(
+        &late,
+        fs,
+        &spacearm_signal::SpectrumOptions::default(),
+    )
+    .context("spectrum of the late response")?;
+    let power: Vec<f64> = sp.amplitudes.iter().map(|a| a * a).collect();
+    let total: f64 = power.iter().sum();
+    let mut acc = 0.0;
+    let mut f99 = 0.0;
+    for (f, p) in sp.frequencies_hz.iter().zip(&power) {
+        acc += p;
+        f99 = *f;
+        if acc >= 0.99 * total {
+            break;
+        }
+    }
+    Ok((lo, hi, f99))
+}
+
 fn metrics_of(model: &Model, column: &str) -> Result<SignalMetrics> {
     let sim = spacearm::simulate(model).with_context(|| format!("{}: simulation", model.name))?;
     let x = sim
@@ -419,9 +456,14 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
             );
         }
     }
-    for (sec, prefix, paper) in [
-        ("3.4.4", "E4", "±5 mm after ≈ 2.5 / 1.5 / 2 s; noise 0–6 Hz"),
-        ("3.4.5", "E5", "as E4, noise 0–10 Hz"),
+    for (sec, prefix, paper_range, paper_band) in [
+        (
+            "3.4.4",
+            "E4",
+            "±5 mm after ≈ 2.5 / 1.5 / 2 s (I1 / I2 / I3)",
+            6.0,
+        ),
+        ("3.4.5", "E5", "±5 mm, as E4", 10.0),
     ] {
         let present: Vec<&str> = ["I1", "I2", "I3"]
             .into_iter()
@@ -432,16 +474,36 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
                 sec,
                 &format!("{prefix}-*"),
                 "range and noise content",
-                paper,
+                paper_range,
                 "not simulated".into(),
-                "random disturbances (Excitations 4–5) are issue 4".into(),
+                "no E4/E5 scenario files in this run".into(),
             );
-        } else {
-            for i in present {
-                let name = format!("{prefix}-{i}");
-                let (s, _) = find(&name).expect("present");
-                row(sec, &name, "range of y; frequencies", paper, format!("±{} peak; {}", mm(s.metrics.ender_dy.peak_abs), freq_list(&s.metrics.ender_dy)), "the disturbance levels are ours (the paper gives none); see the scenario files".into());
-            }
+        }
+        for i in present {
+            let name = format!("{prefix}-{i}");
+            let Some(c) = cases.iter().find(|c| c.summary.name == name) else {
+                continue;
+            };
+            let (lo, hi, f99) = late_range_and_band(c)?;
+            row(
+                sec,
+                &name,
+                "late range of y (second half of the run)",
+                paper_range,
+                format!("[{lo:.2}, {hi:.2}] mm"),
+                "the paper shows the disturbance's shape, not its level: our rms was chosen to give about ±5 mm (see the scenario file); the transient of the impact dominates the peak".into(),
+            );
+            row(
+                sec,
+                &name,
+                "noise content of y",
+                &format!("0–{paper_band} Hz"),
+                format!("99 % of the late power below {f99:.1} Hz"),
+                format!(
+                    "the response to the disturbance is filtered by the arm's modes (first at {:.2} Hz)",
+                    first_damped(&bare)
+                ),
+            );
         }
     }
     b.push(Block::Table(
@@ -504,11 +566,26 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
             .to_vec(),
             vec![r("ender_dx", &m.ender_dx), r("ender_dy", &m.ender_dy)],
         ));
-        for (f, cap) in [
+        let mut figs: Vec<(String, String)> = [
             ("displacement", "ender displacement"),
             ("spectrogram_dy", "spectrogram of the y displacement"),
             ("spectrum_dy", "amplitude spectrum of the y displacement"),
-        ] {
+        ]
+        .map(|(f, c)| (f.to_string(), c.to_string()))
+        .to_vec();
+        if let Some(m) = models.iter().find(|m| m.name == s.name) {
+            for j in 0..m.base.disturbances.len() {
+                figs.push((
+                    format!("disturbance{j}"),
+                    format!("base disturbance {j} (cf. the paper's Figs. 6 and 8)"),
+                ));
+                figs.push((
+                    format!("disturbance{j}_psd"),
+                    format!("PSD of base disturbance {j}"),
+                ));
+            }
+        }
+        for (f, cap) in figs {
             b.push(Block::Image(
                 format!("{}/{f}.png", s.name),
                 format!("{}: {cap}", s.name),
