@@ -16,8 +16,9 @@ use anyhow::{Context, anyhow};
 
 use crate::error::{CliError, CliResult, ResultExt};
 
-/// Files that mark a directory as spacearm output: `summary.json` (run) or `index.json` (paper).
-pub const MARKERS: [&str; 2] = [crate::output::SUMMARY, "index.json"];
+/// Files that mark a directory as spacearm output: `summary.json` (run), `index.json` (paper)
+/// or `ensemble.json` (ensemble).
+pub const MARKERS: [&str; 3] = [crate::output::SUMMARY, "index.json", "ensemble.json"];
 
 /// A temporary output directory that becomes `out` on [`Staging::commit`].
 #[derive(Debug)]

@@ -159,8 +159,83 @@ pub fn forward(model: &Model, d: &mut Data, t: f64, q: &[f64], v: &[f64]) -> boo
     forward_with_base(model, d, q, v)
 }
 
-/// [`forward`] with the base state already in `d.base` (stages 2–6).
+/// [`forward`] with the base state already in `d.base` (stages 2–6). For N = 2 it uses the
+/// closed form of [`crate::closed_form`] (the same equations, fewer operations); otherwise, and
+/// always in [`forward_general`], the recursive algorithms.
 pub fn forward_with_base(model: &Model, d: &mut Data, q: &[f64], v: &[f64]) -> bool {
+    if d.n == 2 {
+        forward_two_link(model, d, q, v)
+    } else {
+        forward_general(model, d, q, v)
+    }
+}
+
+/// Stages 2–6 for N = 2 in closed form (see [`crate::closed_form`] for the equations).
+/// Writes the same fields of `d` as [`forward_general`], except `mass_chol`.
+fn forward_two_link(model: &Model, d: &mut Data, q: &[f64], v: &[f64]) -> bool {
+    // 2. kinematics (general: it also fills the positions used by loads and captures)
+    let links = std::mem::take(&mut d.bodies);
+    kinematics::update(&links, q, d.base.angle, d);
+    let (l1, l2) = (links[0], links[1]);
+    d.bodies = links;
+    let (m2, c2, len1) = (l2.mass, l2.com, l1.length);
+    // cos θ₂, sin θ₂ from σ₁ = θ₁ and σ₂ = θ₁ + θ₂
+    let co2 = d.cos_b[1] * d.cos_b[0] + d.sin_b[1] * d.sin_b[0];
+    let s2 = d.sin_b[1] * d.cos_b[0] - d.cos_b[1] * d.sin_b[0];
+    // 3. M(θ)
+    let m22 = m2 * c2 * c2 + l2.inertia;
+    let m12 = m22 + m2 * len1 * c2 * co2;
+    let m11 = l1.mass * l1.com * l1.com
+        + l1.inertia
+        + m22
+        + m2 * len1 * len1
+        + 2.0 * m2 * len1 * c2 * co2;
+    d.mass_matrix[0] = m11;
+    d.mass_matrix[1] = m12;
+    d.mass_matrix[2] = m12;
+    d.mass_matrix[3] = m22;
+    // 4. τ_coriolis = −[−h(2θ̇₁θ̇₂ + θ̇₂²), h θ̇₁²]; τ_base from w₁ = ω + θ̇₁, α and a
+    let h = m2 * len1 * c2 * s2;
+    d.tau_coriolis[0] = h * (2.0 * v[0] * v[1] + v[1] * v[1]);
+    d.tau_coriolis[1] = -h * v[0] * v[0];
+    let b = d.base;
+    if b.rate == 0.0 && b.alpha == 0.0 && b.accel_w == [0.0, 0.0] {
+        d.tau_base[0] = 0.0;
+        d.tau_base[1] = 0.0;
+    } else {
+        let w = b.rate;
+        // bias(ω + θ̇₁) − bias(θ̇₁) = [−2hωθ̇₂, h(ω² + 2ωθ̇₁)]
+        let (ax, ay) = (b.accel_w[0], b.accel_w[1]);
+        let g1 = (l1.mass * l1.com + m2 * len1) * (-d.sin_w[0] * ax + d.cos_w[0] * ay)
+            + m2 * c2 * (-d.sin_w[1] * ax + d.cos_w[1] * ay);
+        let g2 = m2 * c2 * (-d.sin_w[1] * ax + d.cos_w[1] * ay);
+        d.tau_base[0] = -(m11 * b.alpha - 2.0 * h * w * v[1] + g1);
+        d.tau_base[1] = -(m12 * b.alpha + h * (w * w + 2.0 * w * v[0]) + g2);
+    }
+    // 5. joints and load
+    for i in 0..2 {
+        let j = &model.joints[i];
+        d.tau_spring[i] = spring::spring_torque(j.stiffness, j.rest_angle, q[i]);
+        d.tau_friction[i] = -j.friction.torque(v[i]);
+    }
+    load_torque(d);
+    // 6. θ̈ = M⁻¹ τ_total (2×2, by Cramer's rule; M is SPD for positive masses)
+    for i in 0..2 {
+        d.tau_total[i] =
+            d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] + d.tau_coriolis[i] + d.tau_base[i];
+    }
+    let det = m11 * m22 - m12 * m12;
+    if det.is_nan() || det <= 0.0 || m11 <= 0.0 {
+        return false;
+    }
+    d.acc[0] = (m22 * d.tau_total[0] - m12 * d.tau_total[1]) / det;
+    d.acc[1] = (m11 * d.tau_total[1] - m12 * d.tau_total[0]) / det;
+    true
+}
+
+/// Stages 2–6 by the general N-link algorithms (CRBA, two RNEA passes, Cholesky), with the base
+/// state already in `d.base`.
+pub fn forward_general(model: &Model, d: &mut Data, q: &[f64], v: &[f64]) -> bool {
     let n = d.n;
     // 2. kinematics
     let links = std::mem::take(&mut d.bodies);

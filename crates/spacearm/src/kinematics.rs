@@ -16,7 +16,11 @@ use crate::model::Link;
 
 /// Fill the angles and positions of `d` for joint angles `q` and base angle `base_angle`.
 pub fn update(links: &[Link], q: &[f64], base_angle: f64, d: &mut Data) {
-    let (s0, c0) = base_angle.sin_cos();
+    let (s0, c0) = if base_angle == 0.0 {
+        (0.0, 1.0)
+    } else {
+        base_angle.sin_cos()
+    };
     let mut sigma = 0.0;
     let mut o = [0.0f64; 2];
     let mut ob = [0.0f64; 2];

@@ -50,4 +50,7 @@ pub use error::{ModelError, SimError};
 pub use friction::Friction;
 pub use loads::LoadPulse;
 pub use model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
-pub use simulate::{Simulation, SolverStats, Trajectory, simulate, simulate_with_progress};
+pub use simulate::{
+    Output, SimOptions, Simulation, SolverStats, Trajectory, simulate, simulate_with,
+    simulate_with_progress,
+};

@@ -9,13 +9,14 @@
 //! The integrated state is y = (θ, θ̇, W_load, W_base, D_friction): the last three are the work of
 //! the ender loads, the work of the base's inertial forces and the energy dissipated by friction,
 //! integrated alongside the motion (with tolerances that let them not influence the step size)
-//! for the energy balance.
+//! for the energy balance. With [`Output::Ender`] they are left out and y = (θ, θ̇).
 
 use std::cell::RefCell;
 
 use differential_equations::interpolate::Interpolation;
 use differential_equations::ode::OrdinaryNumericalMethod;
 use differential_equations::prelude::*;
+use differential_equations::traits::State;
 
 use crate::capture;
 use crate::data::Data;
@@ -26,6 +27,46 @@ use crate::kinematics;
 use crate::loads::total_load;
 use crate::model::{Method, Model};
 use crate::spring::spring_energy;
+
+/// What the output trajectory holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Output {
+    /// Every column of [`column_names`]: state, ender kinematics, base motion, loads, torques by
+    /// source and the energy balance (one extra evaluation of the model per sample).
+    #[default]
+    Full,
+    /// Only `t`, the joint angles and rates, `ender_dx` and `ender_dy` (kinematics only): for
+    /// ensembles, sweeps and benchmarks.
+    Ender,
+}
+
+/// Options of [`simulate_with`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SimOptions {
+    /// The output columns.
+    pub output: Output,
+}
+
+/// The integrated state: a fixed-size array for small N (no heap, no bounds on the hot path
+/// beyond slicing) or a `Vec` for any N.
+pub trait StateVec: State<f64> + AsRef<[f64]> + AsMut<[f64]> {
+    /// A state holding `x` (of the right length).
+    fn from_slice(x: &[f64]) -> Self;
+}
+
+impl<const M: usize> StateVec for [f64; M] {
+    fn from_slice(x: &[f64]) -> Self {
+        let mut a = [0.0; M];
+        a.copy_from_slice(x);
+        a
+    }
+}
+
+impl StateVec for Vec<f64> {
+    fn from_slice(x: &[f64]) -> Self {
+        x.to_vec()
+    }
+}
 
 /// Solver statistics summed over all pieces.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -95,7 +136,17 @@ pub struct Simulation {
     pub captures: Vec<CaptureRecord>,
 }
 
-/// The column names of the output for N links, in order.
+/// The column names of the [`Output::Ender`] output for N links, in order.
+pub fn ender_column_names(n: usize) -> Vec<String> {
+    let mut c = vec!["t".to_string()];
+    c.extend((1..=n).map(|i| format!("theta{i}")));
+    c.extend((1..=n).map(|i| format!("theta{i}_dot")));
+    c.push("ender_dx".into());
+    c.push("ender_dy".into());
+    c
+}
+
+/// The column names of the full output for N links, in order.
 pub fn column_names(n: usize) -> Vec<String> {
     let mut c = vec!["t".to_string()];
     fn idx<'a>(n: usize, p: &'a str, s: &'a str) -> impl Iterator<Item = String> + 'a {
@@ -144,8 +195,9 @@ struct Rhs<'a> {
     data: RefCell<Data>,
 }
 
-impl ODE<f64, Vec<f64>> for Rhs<'_> {
-    fn diff(&self, t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+impl<S: StateVec> ODE<f64, S> for Rhs<'_> {
+    fn diff(&self, t: f64, y: &S, dydt: &mut S) {
+        let (y, dydt) = (y.as_ref(), dydt.as_mut());
         let mut d = self.data.borrow_mut();
         let n = d.n;
         let (q, v) = (&y[..n], &y[n..2 * n]);
@@ -153,10 +205,12 @@ impl ODE<f64, Vec<f64>> for Rhs<'_> {
         // dθ/dt = θ̇, dθ̇/dt = θ̈, and the power of loads, base forces and friction
         dydt[..n].copy_from_slice(v);
         dydt[n..2 * n].copy_from_slice(&d.acc);
-        let dot = |a: &[f64]| a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
-        dydt[2 * n] = dot(&d.tau_load);
-        dydt[2 * n + 1] = dot(&d.tau_base);
-        dydt[2 * n + 2] = -dot(&d.tau_friction);
+        if dydt.len() > 2 * n {
+            let dot = |a: &[f64]| a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
+            dydt[2 * n] = dot(&d.tau_load);
+            dydt[2 * n + 1] = dot(&d.tau_base);
+            dydt[2 * n + 2] = -dot(&d.tau_friction);
+        }
         if d.nonfinite.is_none() {
             if !ok {
                 d.nonfinite = Some((t, "mass matrix"));
@@ -169,7 +223,7 @@ impl ODE<f64, Vec<f64>> for Rhs<'_> {
 
 /// Simulate `model` over [0, duration].
 pub fn simulate(model: &Model) -> Result<Simulation, SimError> {
-    simulate_with_progress(model, &mut |_| true)
+    simulate_with(model, &SimOptions::default(), &mut |_| true)
 }
 
 /// Simulate `model`, calling `progress(t)` with the simulated time reached, about 200 times per
@@ -179,9 +233,47 @@ pub fn simulate_with_progress(
     model: &Model,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
+    simulate_with(model, &SimOptions::default(), progress)
+}
+
+/// Simulate `model` with `options`, reporting progress as [`simulate_with_progress`] does.
+///
+/// The state is a fixed-size array for N ≤ 6 (the integration then allocates nothing per step
+/// or per sample) and a `Vec` beyond.
+pub fn simulate_with(
+    model: &Model,
+    options: &SimOptions,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Simulation, SimError> {
+    // Full output integrates the three energy quadratures too (2N + 3 components)
+    match (model.n(), options.output) {
+        (1, Output::Full) => run_pieces::<[f64; 5]>(model, options, progress),
+        (2, Output::Full) => run_pieces::<[f64; 7]>(model, options, progress),
+        (3, Output::Full) => run_pieces::<[f64; 9]>(model, options, progress),
+        (4, Output::Full) => run_pieces::<[f64; 11]>(model, options, progress),
+        (5, Output::Full) => run_pieces::<[f64; 13]>(model, options, progress),
+        (6, Output::Full) => run_pieces::<[f64; 15]>(model, options, progress),
+        (1, Output::Ender) => run_pieces::<[f64; 2]>(model, options, progress),
+        (2, Output::Ender) => run_pieces::<[f64; 4]>(model, options, progress),
+        (3, Output::Ender) => run_pieces::<[f64; 6]>(model, options, progress),
+        (4, Output::Ender) => run_pieces::<[f64; 8]>(model, options, progress),
+        (5, Output::Ender) => run_pieces::<[f64; 10]>(model, options, progress),
+        (6, Output::Ender) => run_pieces::<[f64; 12]>(model, options, progress),
+        _ => run_pieces::<Vec<f64>>(model, options, progress),
+    }
+}
+
+fn run_pieces<S: StateVec>(
+    model: &Model,
+    options: &SimOptions,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Simulation, SimError> {
     let n = model.n();
     let times = model.sample_times();
-    let names = column_names(n);
+    let names = match options.output {
+        Output::Full => column_names(n),
+        Output::Ender => ender_column_names(n),
+    };
     let mut columns: Vec<Vec<f64>> = names
         .iter()
         .map(|_| Vec::with_capacity(times.len()))
@@ -202,12 +294,13 @@ pub fn simulate_with_progress(
         model,
         data: RefCell::new(Data::new(model)),
     };
+    let quadratures = if options.output == Output::Full { 3 } else { 0 };
     let mut y: Vec<f64> = model
         .initial_angles
         .iter()
         .chain(&model.initial_rates)
         .copied()
-        .chain([0.0; 3])
+        .chain(std::iter::repeat_n(0.0, quadratures))
         .collect();
     let mut stats = SolverStats::default();
     let mut records = Vec::new();
@@ -218,6 +311,10 @@ pub fn simulate_with_progress(
         energy(model, &d, &y[..n], &y[n..2 * n])
     };
     let mut k = 0; // next output sample
+    // output states of one piece, allocated once for the whole run
+    let mut out_t: Vec<f64> = Vec::with_capacity(times.len() + 1);
+    let mut out_y: Vec<S> = Vec::with_capacity(times.len() + 1);
+    let mut points: Vec<f64> = Vec::with_capacity(times.len() + 1);
 
     for (si, w) in events.windows(2).enumerate() {
         let (ta, tb) = (w[0], w[1]);
@@ -260,21 +357,25 @@ pub fn simulate_with_progress(
             .iter()
             .take_while(|&&t| t < tb || (last && t <= tb))
             .count();
-        let mut points: Vec<f64> = times[k..k_end].to_vec();
+        points.clear();
+        points.extend_from_slice(&times[k..k_end]);
         points.push(tb);
+        out_t.clear();
+        out_y.clear();
         let mut solout = GridSolout {
-            points,
+            points: &points,
             next: 0,
+            out_t: &mut out_t,
+            out_y: &mut out_y,
             progress: &mut *progress,
             cancelled: false,
             last_report: ta,
             report_every: model.duration / 200.0,
         };
-        let sol = integrate(model, &rhs, ta, tb, &y, &mut solout)?;
-        if solout.cancelled {
-            return Err(SimError::Cancelled {
-                time: solout.last_report,
-            });
+        let sol = integrate(model, &rhs, ta, tb, &S::from_slice(&y), &mut solout)?;
+        let (cancelled, last_report) = (solout.cancelled, solout.last_report);
+        if cancelled {
+            return Err(SimError::Cancelled { time: last_report });
         }
         {
             let d = rhs.data.borrow();
@@ -288,19 +389,23 @@ pub fn simulate_with_progress(
         stats.segments += 1;
         // write the output rows
         let mut d = rhs.data.borrow_mut();
-        for (t, ys) in sol.t.iter().zip(&sol.y).take(k_end - k) {
+        for (t, ys) in out_t.iter().zip(&out_y).take(k_end - k) {
+            let ys = ys.as_ref();
             if !ys.iter().all(|x| x.is_finite()) {
                 return Err(SimError::NonFinite {
                     time: *t,
                     field: "state",
                 });
             }
-            write_row(model, &mut d, *t, ys, e0, capture_energy, &mut columns);
+            match options.output {
+                Output::Full => write_row(model, &mut d, *t, ys, e0, capture_energy, &mut columns),
+                Output::Ender => write_ender_row(&mut d, *t, ys, &mut columns),
+            }
         }
         k = k_end;
-        let (tl, yl) = (sol.t.last().copied(), sol.y.last());
+        let (tl, yl) = (out_t.last().copied(), out_y.last());
         match (tl, yl) {
-            (Some(t), Some(yl)) if t == tb => y.copy_from_slice(yl),
+            (Some(t), Some(yl)) if t == tb => y.copy_from_slice(yl.as_ref()),
             _ => {
                 return Err(SimError::Integrator {
                     time: tl.unwrap_or(ta),
@@ -403,20 +508,43 @@ fn write_row(
     push(ke + se - e0 - wl - wb + df - capture_energy);
 }
 
+/// Append one row of the [`Output::Ender`] output (kinematics only).
+fn write_ender_row(d: &mut Data, t: f64, y: &[f64], cols: &mut [Vec<f64>]) {
+    let n = d.n;
+    let q = &y[..n];
+    let links = std::mem::take(&mut d.bodies);
+    kinematics::update(&links, q, 0.0, d);
+    let total_length: f64 = links.iter().map(|l| l.length).sum();
+    d.bodies = links;
+    let mut c = cols.iter_mut();
+    let mut push = |x: f64| c.next().expect("column count").push(x);
+    push(t);
+    y[..2 * n].iter().for_each(|&x| push(x));
+    push(d.ender_b[0] - total_length);
+    push(d.ender_b[1]);
+}
+
 /// Integrate one event-free piece [ta, tb] from `y0`, returning the states at `points`.
-fn integrate(
+fn integrate<S: StateVec>(
     model: &Model,
     rhs: &Rhs<'_>,
     ta: f64,
     tb: f64,
-    y0: &[f64],
-    solout: &mut GridSolout<'_>,
-) -> Result<Solution<f64, Vec<f64>>, SimError> {
+    y0: &S,
+    solout: &mut GridSolout<'_, S>,
+) -> Result<Solution<f64, S>, SimError> {
     let s = &model.solver;
     let n = model.n();
     // θ, θ̇ under error control; the three energy quadratures not (atol huge)
-    let atol: Vec<f64> = (0..2 * n).map(|_| s.atol).chain([1e30; 3]).collect();
-    let rtol: Vec<f64> = (0..2 * n).map(|_| s.rtol).chain([0.0; 3]).collect();
+    let quadratures = y0.as_ref().len() - 2 * n;
+    let atol: Vec<f64> = (0..2 * n)
+        .map(|_| s.atol)
+        .chain(std::iter::repeat_n(1e30, quadratures))
+        .collect();
+    let rtol: Vec<f64> = (0..2 * n)
+        .map(|_| s.rtol)
+        .chain(std::iter::repeat_n(0.0, quadratures))
+        .collect();
     let len = tb - ta;
     match s.method {
         Method::Dop853 => run(
@@ -467,19 +595,19 @@ fn integrate(
     }
 }
 
-fn run<M>(
+fn run<M, S: StateVec>(
     method: M,
     rhs: &Rhs<'_>,
     ta: f64,
     tb: f64,
-    y0: &[f64],
-    solout: &mut GridSolout<'_>,
+    y0: &S,
+    solout: &mut GridSolout<'_, S>,
     max_steps: usize,
-) -> Result<Solution<f64, Vec<f64>>, SimError>
+) -> Result<Solution<f64, S>, SimError>
 where
-    M: OrdinaryNumericalMethod<f64, Vec<f64>> + Interpolation<f64, Vec<f64>>,
+    M: OrdinaryNumericalMethod<f64, S> + Interpolation<f64, S>,
 {
-    IVP::ode(rhs, ta, tb, y0.to_vec())
+    IVP::ode(rhs, ta, tb, y0.clone())
         .method(method)
         .solout(solout)
         .solve()
@@ -501,27 +629,30 @@ where
 ///
 /// `points` are sorted, within [ta, tb]; each is taken from the step that contains it: the step's
 /// end point exactly when it falls there, the method's dense output otherwise.
-struct GridSolout<'p> {
-    points: Vec<f64>,
+struct GridSolout<'p, S> {
+    points: &'p [f64],
     next: usize,
+    /// Output times and states, pushed within their preallocated capacity.
+    out_t: &'p mut Vec<f64>,
+    out_y: &'p mut Vec<S>,
     progress: &'p mut dyn FnMut(f64) -> bool,
     cancelled: bool,
     last_report: f64,
     report_every: f64,
 }
 
-impl Solout<f64, Vec<f64>> for &mut GridSolout<'_> {
+impl<S: StateVec> Solout<f64, S> for &mut GridSolout<'_, S> {
     fn solout<I>(
         &mut self,
         t_curr: f64,
         t_prev: f64,
-        y_curr: &Vec<f64>,
-        _y_prev: &Vec<f64>,
+        y_curr: &S,
+        _y_prev: &S,
         interpolator: &mut I,
-        solution: &mut Solution<f64, Vec<f64>>,
-    ) -> ControlFlag<f64, Vec<f64>>
+        _solution: &mut Solution<f64, S>,
+    ) -> ControlFlag<f64, S>
     where
-        I: Interpolation<f64, Vec<f64>> + ?Sized,
+        I: Interpolation<f64, S> + ?Sized,
     {
         while let Some(&t) = self.points.get(self.next) {
             let in_step = (t == t_prev && self.next == 0) || (t > t_prev && t <= t_curr);
@@ -533,10 +664,14 @@ impl Solout<f64, Vec<f64>> for &mut GridSolout<'_> {
                 continue;
             }
             if t == t_curr {
-                solution.push(t, y_curr.clone());
+                self.out_t.push(t);
+                self.out_y.push(y_curr.clone());
             } else {
                 match interpolator.interpolate(t) {
-                    Ok(y) => solution.push(t, y),
+                    Ok(y) => {
+                        self.out_t.push(t);
+                        self.out_y.push(y);
+                    }
                     Err(_) => return ControlFlag::Terminate,
                 }
             }

@@ -65,7 +65,8 @@ fn general_algorithms_match_the_2r_closed_form() {
         };
         d.force_w = [r.range(-100.0, 100.0), r.range(-100.0, 100.0)];
         d.moment = r.range(-10.0, 10.0);
-        assert!(forward_with_base(&model, &mut d, &q, &v));
+        // the general recursions (forward_with_base itself uses the closed form for N = 2)
+        assert!(spacearm::dynamics::forward_general(&model, &mut d, &q, &v));
         let cf = two_link(&[links[0], links[1]], q, v, &d.base, d.force_w, d.moment);
         // both are exact expressions of O(1)–O(100) magnitude: 1e-12 relative is round-off level
         let tol = |x: f64| 1e-12 * x.abs().max(1.0);
@@ -84,6 +85,17 @@ fn general_algorithms_match_the_2r_closed_form() {
                 cf.tau_base[i]
             );
             assert!((d.tau_load[i] - cf.tau_load[i]).abs() < tol(cf.tau_load[i]));
+        }
+        // and the fast N = 2 path of forward_with_base gives the same accelerations
+        let general = d.acc.clone();
+        assert!(forward_with_base(&model, &mut d, &q, &v));
+        for i in 0..2 {
+            assert!(
+                (d.acc[i] - general[i]).abs() < 1e-12 * general[i].abs().max(1.0),
+                "{:?} vs {general:?}",
+                d.acc
+            );
+            assert!((d.tau_base[i] - cf.tau_base[i]).abs() < tol(cf.tau_base[i]));
         }
     }
 }
@@ -591,4 +603,44 @@ fn a_run_can_be_cancelled_from_the_progress_callback() {
         other => panic!("expected cancellation, got {other:?}"),
     }
     assert!(calls > 10, "progress is reported often: {calls}");
+}
+
+#[test]
+fn the_lean_output_agrees_with_the_full_one() {
+    // Output::Ender integrates (θ, θ̇) without the energy quadratures: the step-size control sees
+    // another error norm, so the two agree to their integration error, not bit for bit. Both are
+    // compared with a reference at rtol 1e-14 (their own error at rtol 1e-12 is ≈ 1e-9 rad on
+    // this case, dominated by the pulse with a moment on [0.55, 0.85) s).
+    let mut m = everything_model(Method::Dop853);
+    let mut reference = m.clone();
+    reference.solver.rtol = 1e-14;
+    reference.solver.atol = 1e-16;
+    let r = simulate(&reference).unwrap();
+    m.solver.rtol = 1e-12;
+    m.solver.atol = 1e-14;
+    let full = simulate(&m).unwrap();
+    let lean = spacearm::simulate_with(
+        &m,
+        &spacearm::SimOptions {
+            output: spacearm::Output::Ender,
+        },
+        &mut |_| true,
+    )
+    .unwrap();
+    assert_eq!(
+        lean.trajectory.names,
+        spacearm::simulate::ender_column_names(2)
+    );
+    for c in ["theta1", "theta2", "ender_dx", "ender_dy"] {
+        let want = r.trajectory.column(c).unwrap();
+        for (label, sim) in [("full", &full), ("lean", &lean)] {
+            let got = sim.trajectory.column(c).unwrap();
+            assert_eq!(got.len(), want.len());
+            let worst = got
+                .iter()
+                .zip(want)
+                .fold(0.0f64, |w, (x, y)| w.max((x - y).abs()));
+            assert!(worst < 3e-9, "{label} {c}: {worst:e}");
+        }
+    }
 }

@@ -255,8 +255,14 @@ fn psd_frequencies(model: &Model, samples: usize) -> Vec<f64> {
 }
 
 fn one_run(i: usize, seeds: &[u64], m: &Model, stop: &AtomicBool) -> anyhow::Result<RunResult> {
-    let sim = spacearm::simulate_with_progress(m, &mut |_| !stop.load(Ordering::SeqCst))
-        .map_err(|e| anyhow!("simulation failed: {e}"))?;
+    let sim = spacearm::simulate_with(
+        m,
+        &spacearm::SimOptions {
+            output: spacearm::Output::Ender,
+        },
+        &mut |_| !stop.load(Ordering::SeqCst),
+    )
+    .map_err(|e| anyhow!("simulation failed: {e}"))?;
     let dx = sim
         .trajectory
         .column("ender_dx")

@@ -455,7 +455,13 @@ fn run_one(r: &RunSpec, stop: &AtomicBool) -> Option<String> {
         toml::Value::String(s) => csv_quote(s),
         other => other.to_string(),
     }));
-    let result = spacearm::simulate_with_progress(m, &mut |_| !stop.load(Ordering::SeqCst));
+    let result = spacearm::simulate_with(
+        m,
+        &spacearm::SimOptions {
+            output: spacearm::Output::Ender,
+        },
+        &mut |_| !stop.load(Ordering::SeqCst),
+    );
     let f1 = spacearm::modes::modes(m)
         .first()
         .map_or(f64::NAN, |x| x.damped_frequency_hz);

@@ -1,0 +1,75 @@
+//! The integration loop allocates nothing per step or per sample.
+//!
+//! A counting global allocator (this test binary only) counts heap allocations during whole
+//! simulations. Allocations made once per run or per event-free piece (output buffers, the
+//! integrator's set-up) do not grow with the simulated time; anything per step or per sample
+//! would. So two runs that differ only in duration (same pieces, same output rate, about 4× the
+//! steps and samples) must allocate exactly as often.
+
+// The only unsafe code of the project: a GlobalAlloc that forwards to the system allocator.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use spacearm::{LoadPulse, Model, Output, SimOptions, simulate_with};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations(model: &Model, output: Output) -> (usize, usize) {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let sim = simulate_with(model, &SimOptions { output }, &mut |_| true).unwrap();
+    let count = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    (count, sim.stats.accepted_steps)
+}
+
+#[test]
+fn allocations_do_not_grow_with_steps_or_samples() {
+    let case = |duration: f64| {
+        let mut m = Model::paper_arm(duration);
+        m.initial_rates = vec![2.0, 2.0];
+        m.base.rotation = Some(spacearm::BaseRotation {
+            rate_amplitude: 0.5,
+            frequency: 1.0,
+            phase: 0.0,
+        });
+        m.loads = vec![LoadPulse {
+            start: 0.0,
+            duration: 0.2,
+            force: [0.0, 100.0],
+            moment: 0.0,
+        }];
+        m
+    };
+    for output in [Output::Ender, Output::Full] {
+        let (short, steps_short) = allocations(&case(2.0), output);
+        let (long, steps_long) = allocations(&case(8.0), output);
+        assert!(
+            steps_long > 3 * steps_short,
+            "{steps_short} vs {steps_long} steps"
+        );
+        assert_eq!(
+            short, long,
+            "{output:?}: {short} allocations for {steps_short} steps, {long} for {steps_long}"
+        );
+    }
+}
