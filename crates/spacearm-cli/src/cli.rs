@@ -133,6 +133,10 @@ pub struct SweepArgs {
     /// Run only part K of N (1 ≤ K ≤ N).
     #[arg(long, value_name = "K/N", value_parser = crate::commands::sweep::parse_shard)]
     pub shard: Option<(usize, usize)>,
+    /// Also write `DIR/results.parquet` (same columns) when the sweep is complete. Needs a
+    /// build with the cargo feature `parquet`.
+    #[arg(long)]
+    pub parquet: bool,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,

@@ -4,6 +4,8 @@ pub mod check;
 pub mod ensemble;
 pub mod modes;
 pub mod paper;
+#[cfg(feature = "parquet")]
+pub mod parquet_out;
 pub mod run;
 pub mod sweep;
 

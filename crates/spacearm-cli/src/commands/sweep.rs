@@ -78,6 +78,12 @@ pub const METRICS: [&str; 13] = [
 
 /// Run the sweep (or one shard of it).
 pub fn sweep(args: &SweepArgs) -> CliResult<()> {
+    #[cfg(not(feature = "parquet"))]
+    if args.parquet {
+        return Err(CliError::bad_input(anyhow!(
+            "--parquet needs a build with the `parquet` feature: cargo install --path crates/spacearm-cli --features parquet"
+        )));
+    }
     let file = &args.sweep;
     let text = std::fs::read_to_string(file)
         .with_context(|| format!("cannot read sweep file `{}`", file.display()))
@@ -182,6 +188,14 @@ pub fn sweep(args: &SweepArgs) -> CliResult<()> {
         return Err(CliError::failure(anyhow!(
             "interrupted after {written} of {} runs; run the same command again to do the rest",
             todo.len()
+        )));
+    }
+    if args.parquet {
+        #[cfg(feature = "parquet")]
+        super::parquet_out::write(&path, &args.out.join("results.parquet")).failure()?;
+        #[cfg(not(feature = "parquet"))]
+        return Err(CliError::bad_input(anyhow!(
+            "--parquet needs a build with the `parquet` feature: cargo install --path crates/spacearm-cli --features parquet"
         )));
     }
     if !args.quiet {
