@@ -583,7 +583,8 @@ fn integrate<S: StateVec>(
                 });
             }
             run(
-                ExplicitRungeKutta::rk4(len / steps),
+                // the crate's own default step limit (10 000) must not override the model's
+                ExplicitRungeKutta::rk4(len / steps).max_steps(s.max_steps),
                 rhs,
                 ta,
                 tb,

@@ -644,3 +644,19 @@ fn the_lean_output_agrees_with_the_full_one() {
         }
     }
 }
+
+#[test]
+fn rk4_is_not_limited_to_ten_thousand_steps() {
+    // regression: the integrator's default limit of 10 000 steps per piece used to apply to RK4
+    let mut m = Model::paper_arm(6.0);
+    m.output_rate = 10.0;
+    m.initial_rates = vec![2.0, 2.0];
+    m.solver.method = Method::Rk4;
+    m.solver.step = 2.5e-4; // 24 000 steps
+    let s = simulate(&m).unwrap();
+    assert!(
+        s.stats.accepted_steps >= 24_000,
+        "{}",
+        s.stats.accepted_steps
+    );
+}
