@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# spacearm beside SciPy and MuJoCo on the peer problem (benches/peers/peers.py has its definition).
+#
+#   benches/peers/run.sh            # about 3-5 minutes on 2 shared cores
+#
+# 1. builds benches/peers/.venv from PyPI (pinned: requirements.txt) unless it is already there;
+# 2. builds and runs the Rust `work_precision` program (release), which prints spacearm's
+#    work-precision CSV and writes the reference run's first second;
+# 3. runs peers.py: SciPy solve_ivp and MuJoCo on the same problem, then writes
+#    benches/peers/results.csv, docs/figures/work_precision.png and the section of
+#    docs/performance.md between <!-- peers:begin --> and <!-- peers:end -->.
+#
+# Environment: REPEATS (spacearm, default 50), SCIPY_REPEATS (7), MUJOCO_REPEATS (20),
+# SPACEARM_REV (the revision named in the doc; default `git describe --always --dirty`).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+venv="$here/.venv"
+
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt"
+
+# one thread per peer: the comparison is per core
+export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
+
+(cd "$root" && cargo build --release --quiet -p spacearm-bench --bin work_precision)
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+echo "spacearm: work_precision --repeats ${REPEATS:-50}" >&2
+"$root/target/release/work_precision" --repeats "${REPEATS:-50}" \
+  --reference "$work/reference.csv" > "$work/spacearm.csv"
+
+# what was measured: the work tree's commit, "-dirty" if it has uncommitted changes
+rev="${SPACEARM_REV:-$(git -C "$root" describe --always --dirty 2>/dev/null || echo unknown)}"
+"$venv/bin/python" "$here/peers.py" --revision "$rev" \
+  --spacearm "$work/spacearm.csv" --reference "$work/reference.csv" \
+  --scipy-repeats "${SCIPY_REPEATS:-7}" --mujoco-repeats "${MUJOCO_REPEATS:-20}" \
+  --out-csv "$here/results.csv" \
+  --figure "$root/docs/figures/work_precision.png" \
+  --doc "$root/docs/performance.md"
+echo "wrote benches/peers/results.csv, docs/figures/work_precision.png, docs/performance.md" >&2

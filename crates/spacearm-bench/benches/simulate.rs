@@ -1,0 +1,91 @@
+//! Whole simulations: case E1-I1 for 6 s at the default settings and at the tolerances that give
+//! about 1e-6, 1e-9 and 1e-12 m of ender error, and every paper case (`scenarios/paper/*.toml`).
+//!
+//! The settings are chosen in the setup, not hard-coded: DOP853 runs of E1-I1 at rtol
+//! 1e-3 … 1e-12 (half decades, atol = rtol·1e-3), and at rtol 1e-9 with the step capped, are
+//! compared with the reference run (rtol 1e-13) over all 6 s (`spacearm_bench::ender_error`), and
+//! each target gets the cheapest setting that meets it (`spacearm_bench::cheapest_for`): the
+//! loosest rtol if a tolerance alone gets there, else the largest step cap (today 1e-12 m needs a
+//! cap: the dense output limits the error at the output samples). The sweep is printed, so the
+//! timing can be read against the error it buys. Every run writes its full output table (1 kHz, every column) in memory, as
+//! `spacearm run` would before writing files; no file is written.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use spacearm_bench as bench;
+
+fn e1_i1(c: &mut Criterion) {
+    let model = bench::e1_i1(bench::DURATION);
+    let reference = bench::reference(&model);
+    let whole = model.duration;
+
+    let default_run = spacearm::simulate(&model).expect("E1-I1 runs");
+    eprintln!(
+        "E1-I1 6 s, default settings (DOP853 rtol {:e}, atol {:e}): error {:.2e} m, {} steps, {} rhs evaluations",
+        model.solver.rtol,
+        model.solver.atol,
+        bench::ender_error(&default_run, &reference, whole),
+        default_run.stats.accepted_steps,
+        default_run.stats.function_evaluations,
+    );
+    let sweep = bench::dop853_sweep(&model, &reference, whole);
+    eprintln!("E1-I1 6 s, DOP853 sweep (ender error over 6 s against rtol 1e-13):");
+    for p in &sweep {
+        eprintln!("  {}: {:.2e} m", p.label(), p.error);
+    }
+
+    let mut group = c.benchmark_group("E1-I1 6 s");
+    group.sample_size(30);
+    group.bench_function("default (DOP853 rtol 1e-9)", |b| {
+        b.iter(|| spacearm::simulate(black_box(&model)).expect("E1-I1 runs"))
+    });
+    // the same run with output at 10 Hz: the integration without most of the output's cost
+    let mut sparse = model.clone();
+    sparse.output_rate = 10.0;
+    group.bench_function("default, output at 10 Hz", |b| {
+        b.iter(|| spacearm::simulate(black_box(&sparse)).expect("E1-I1 runs"))
+    });
+    for target in [1e-6, 1e-9, 1e-12] {
+        let Some(p) = bench::cheapest_for(&sweep, target) else {
+            eprintln!("no setting of the sweep reaches {target:e} m; skipped");
+            continue;
+        };
+        eprintln!(
+            "target {target:.0e} m: {} (error {:.2e} m)",
+            p.label(),
+            p.error
+        );
+        let m = p.apply(&model);
+        group.bench_function(format!("error {target:.0e} m ({})", p.label()), |b| {
+            b.iter(|| spacearm::simulate(black_box(&m)).expect("E1-I1 runs"))
+        });
+    }
+    group.finish();
+}
+
+fn paper_cases(c: &mut Criterion) {
+    let (models, skipped) = bench::paper_models();
+    for s in &skipped {
+        eprintln!("paper cases: skipped {s}");
+    }
+    let names: Vec<&str> = models.iter().map(|m| m.name.as_str()).collect();
+    eprintln!(
+        "paper cases: {} simulated: {}",
+        models.len(),
+        names.join(" ")
+    );
+    let mut group = c.benchmark_group("paper cases");
+    group.sample_size(10);
+    group.bench_function(format!("all {} simulations", models.len()), |b| {
+        b.iter(|| {
+            for m in &models {
+                black_box(spacearm::simulate(m).expect("paper case runs"));
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, e1_i1, paper_cases);
+criterion_main!(benches);
