@@ -29,6 +29,7 @@ pub mod capture;
 pub mod closed_form;
 pub mod data;
 pub mod disturbance;
+pub mod dop853;
 pub mod dynamics;
 pub mod error;
 pub mod friction;

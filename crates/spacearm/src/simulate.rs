@@ -10,8 +10,14 @@
 //! the ender loads, the work of the base's inertial forces and the energy dissipated by friction,
 //! integrated alongside the motion (with tolerances that let them not influence the step size)
 //! for the energy balance. With [`Output::Ender`] they are left out and y = (θ, θ̇).
+//!
+//! DOP853 is spacearm's own ([`crate::dop853`]: Hairer's algorithm and dense output); DOPRI5 and RK4
+//! come from the `differential-equations` crate. The DOP853 of that crate (0.7.0) is not used:
+//! its dense output nests s and 1 − s the wrong way round in the higher-order terms, so samples
+//! between steps were far less accurate than the steps (docs/model.md §6).
 
 use std::cell::RefCell;
+use std::ops::ControlFlow;
 
 use differential_equations::interpolate::Interpolation;
 use differential_equations::ode::OrdinaryNumericalMethod;
@@ -20,6 +26,7 @@ use differential_equations::traits::State;
 
 use crate::capture;
 use crate::data::Data;
+use crate::dop853::{self, Dop853};
 use crate::dynamics::forward;
 use crate::error::SimError;
 use crate::inertia::relative_kinetic_energy;
@@ -197,7 +204,13 @@ struct Rhs<'a> {
 
 impl<S: StateVec> ODE<f64, S> for Rhs<'_> {
     fn diff(&self, t: f64, y: &S, dydt: &mut S) {
-        let (y, dydt) = (y.as_ref(), dydt.as_mut());
+        self.eval(t, y.as_ref(), dydt.as_mut());
+    }
+}
+
+impl Rhs<'_> {
+    /// dy/dt at (t, y); records the first non-finite evaluation in `Data::nonfinite`.
+    fn eval(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let mut d = self.data.borrow_mut();
         let n = d.n;
         let (q, v) = (&y[..n], &y[n..2 * n]);
@@ -311,10 +324,22 @@ fn run_pieces<S: StateVec>(
         energy(model, &d, &y[..n], &y[n..2 * n])
     };
     let mut k = 0; // next output sample
-    // output states of one piece, allocated once for the whole run
+    // output states of one piece (rows of y.len() values), allocated once for the whole run
+    let dim = y.len();
     let mut out_t: Vec<f64> = Vec::with_capacity(times.len() + 1);
-    let mut out_y: Vec<S> = Vec::with_capacity(times.len() + 1);
+    let mut out_y: Vec<f64> = Vec::with_capacity((times.len() + 1) * dim);
     let mut points: Vec<f64> = Vec::with_capacity(times.len() + 1);
+    // θ, θ̇ under error control; the three energy quadratures not (atol huge, rtol 0)
+    let tolerances = Tolerances {
+        rtol: (0..dim)
+            .map(|i| if i < 2 * n { model.solver.rtol } else { 0.0 })
+            .collect(),
+        atol: (0..dim)
+            .map(|i| if i < 2 * n { model.solver.atol } else { 1e30 })
+            .collect(),
+    };
+    // the DOP853 stage buffers, allocated once for the whole run
+    let mut dop853 = Dop853::new(&S::from_slice(&y));
 
     for (si, w) in events.windows(2).enumerate() {
         let (ta, tb) = (w[0], w[1]);
@@ -362,9 +387,10 @@ fn run_pieces<S: StateVec>(
         points.push(tb);
         out_t.clear();
         out_y.clear();
-        let mut solout = GridSolout {
+        let mut grid = Grid {
             points: &points,
             next: 0,
+            dim,
             out_t: &mut out_t,
             out_y: &mut out_y,
             progress: &mut *progress,
@@ -372,25 +398,32 @@ fn run_pieces<S: StateVec>(
             last_report: ta,
             report_every: model.duration / 200.0,
         };
-        let sol = integrate(model, &rhs, ta, tb, &S::from_slice(&y), &mut solout)?;
-        let (cancelled, last_report) = (solout.cancelled, solout.last_report);
+        let piece = integrate(
+            model,
+            &rhs,
+            &mut dop853,
+            &tolerances,
+            ta,
+            tb,
+            &S::from_slice(&y),
+            &mut grid,
+        );
+        let (cancelled, last_report) = (grid.cancelled, grid.last_report);
+        // a non-finite right-hand side is reported as such, whatever the integrator made of it
+        if let Some((time, field)) = rhs.data.borrow().nonfinite {
+            return Err(SimError::NonFinite { time, field });
+        }
+        let piece = piece?;
         if cancelled {
             return Err(SimError::Cancelled { time: last_report });
         }
-        {
-            let d = rhs.data.borrow();
-            if let Some((time, field)) = d.nonfinite {
-                return Err(SimError::NonFinite { time, field });
-            }
-        }
-        stats.accepted_steps += sol.steps.accepted;
-        stats.rejected_steps += sol.steps.rejected;
-        stats.function_evaluations += sol.evals.function;
+        stats.accepted_steps += piece.accepted;
+        stats.rejected_steps += piece.rejected;
+        stats.function_evaluations += piece.evaluations;
         stats.segments += 1;
         // write the output rows
         let mut d = rhs.data.borrow_mut();
-        for (t, ys) in out_t.iter().zip(&out_y).take(k_end - k) {
-            let ys = ys.as_ref();
+        for (t, ys) in out_t.iter().zip(out_y.chunks_exact(dim)).take(k_end - k) {
             if !ys.iter().all(|x| x.is_finite()) {
                 return Err(SimError::NonFinite {
                     time: *t,
@@ -403,9 +436,9 @@ fn run_pieces<S: StateVec>(
             }
         }
         k = k_end;
-        let (tl, yl) = (out_t.last().copied(), out_y.last());
+        let (tl, yl) = (out_t.last().copied(), out_y.chunks_exact(dim).last());
         match (tl, yl) {
-            (Some(t), Some(yl)) if t == tb => y.copy_from_slice(yl.as_ref()),
+            (Some(t), Some(yl)) if t == tb => y.copy_from_slice(yl),
             _ => {
                 return Err(SimError::Integrator {
                     time: tl.unwrap_or(ta),
@@ -524,53 +557,55 @@ fn write_ender_row(d: &mut Data, t: f64, y: &[f64], cols: &mut [Vec<f64>]) {
     push(d.ender_b[1]);
 }
 
-/// Integrate one event-free piece [ta, tb] from `y0`, returning the states at `points`.
+/// Per-component tolerances of the integrated state (2N + quadratures), built once per run.
+struct Tolerances {
+    rtol: Vec<f64>,
+    atol: Vec<f64>,
+}
+
+/// Integrate one event-free piece [ta, tb] from `y0`, putting the states at the grid's points
+/// into the grid.
 fn integrate<S: StateVec>(
     model: &Model,
     rhs: &Rhs<'_>,
+    dop853: &mut Dop853<S>,
+    tol: &Tolerances,
     ta: f64,
     tb: f64,
     y0: &S,
-    solout: &mut GridSolout<'_, S>,
-) -> Result<Solution<f64, S>, SimError> {
+    grid: &mut Grid<'_>,
+) -> Result<dop853::Stats, SimError> {
     let s = &model.solver;
-    let n = model.n();
-    // θ, θ̇ under error control; the three energy quadratures not (atol huge)
-    let quadratures = y0.as_ref().len() - 2 * n;
-    let atol: Vec<f64> = (0..2 * n)
-        .map(|_| s.atol)
-        .chain(std::iter::repeat_n(1e30, quadratures))
-        .collect();
-    let rtol: Vec<f64> = (0..2 * n)
-        .map(|_| s.rtol)
-        .chain(std::iter::repeat_n(0.0, quadratures))
-        .collect();
     let len = tb - ta;
     match s.method {
-        Method::Dop853 => run(
-            ExplicitRungeKutta::dop853()
-                .rtol(rtol)
-                .atol(atol)
-                .h_max(s.step.min(len))
-                .max_steps(s.max_steps),
-            rhs,
-            ta,
-            tb,
-            y0,
-            solout,
-            s.max_steps,
-        ),
+        Method::Dop853 => {
+            let settings = dop853::Settings {
+                rtol: &tol.rtol,
+                atol: &tol.atol,
+                h_max: s.step.min(len),
+                h_initial: 0.0,
+                max_steps: s.max_steps,
+            };
+            let mut f = |t: f64, y: &S, dydt: &mut S| rhs.eval(t, y.as_ref(), dydt.as_mut());
+            dop853.solve(&mut f, ta, tb, y0, &settings, &mut |step| {
+                if grid.accept(step) {
+                    ControlFlow::Continue(())
+                } else {
+                    ControlFlow::Break(())
+                }
+            })
+        }
         Method::Dopri5 => run(
             ExplicitRungeKutta::dopri5()
-                .rtol(rtol)
-                .atol(atol)
+                .rtol(tol.rtol.clone())
+                .atol(tol.atol.clone())
                 .h_max(s.step.min(len))
                 .max_steps(s.max_steps),
             rhs,
             ta,
             tb,
             y0,
-            solout,
+            grid,
             s.max_steps,
         ),
         Method::Rk4 => {
@@ -589,28 +624,29 @@ fn integrate<S: StateVec>(
                 ta,
                 tb,
                 y0,
-                solout,
+                grid,
                 s.max_steps,
             )
         }
     }
 }
 
+/// Integrate one piece with a method of the `differential-equations` crate.
 fn run<M, S: StateVec>(
     method: M,
     rhs: &Rhs<'_>,
     ta: f64,
     tb: f64,
     y0: &S,
-    solout: &mut GridSolout<'_, S>,
+    grid: &mut Grid<'_>,
     max_steps: usize,
-) -> Result<Solution<f64, S>, SimError>
+) -> Result<dop853::Stats, SimError>
 where
     M: OrdinaryNumericalMethod<f64, S> + Interpolation<f64, S>,
 {
-    IVP::ode(rhs, ta, tb, y0.clone())
+    let sol = IVP::ode(rhs, ta, tb, y0.clone())
         .method(method)
-        .solout(solout)
+        .solout(grid)
         .solve()
         .map_err(|e| match e {
             Error::StepSize { t, .. } => SimError::StepTooSmall { time: t },
@@ -623,38 +659,100 @@ where
                 time: ta,
                 message: format!("{other:?}"),
             },
-        })
+        })?;
+    Ok(dop853::Stats {
+        accepted: sol.steps.accepted,
+        rejected: sol.steps.rejected,
+        evaluations: sol.evals.function,
+    })
+}
+
+/// One accepted step as the output grid sees it: its two ends and the method's dense output.
+trait AcceptedStep {
+    fn t_prev(&self) -> f64;
+    fn t(&self) -> f64;
+    fn y_prev(&self) -> &[f64];
+    fn y(&self) -> &[f64];
+    /// The dense output at `t` (inside the step) into `out`; false if the method failed.
+    fn interpolate(&mut self, t: f64, out: &mut [f64]) -> bool;
+}
+
+impl<S: StateVec, F: FnMut(f64, &S, &mut S)> AcceptedStep for dop853::Step<'_, S, F> {
+    fn t_prev(&self) -> f64 {
+        dop853::Step::t_prev(self)
+    }
+    fn t(&self) -> f64 {
+        dop853::Step::t(self)
+    }
+    fn y_prev(&self) -> &[f64] {
+        dop853::Step::y_prev(self)
+    }
+    fn y(&self) -> &[f64] {
+        dop853::Step::y(self)
+    }
+    fn interpolate(&mut self, t: f64, out: &mut [f64]) -> bool {
+        dop853::Step::interpolate(self, t, out);
+        true
+    }
+}
+
+/// A step of a method of the `differential-equations` crate.
+struct CrateStep<'a, S, I: ?Sized> {
+    t_prev: f64,
+    t: f64,
+    y_prev: &'a S,
+    y: &'a S,
+    interpolator: &'a mut I,
+}
+
+impl<S: StateVec, I: Interpolation<f64, S> + ?Sized> AcceptedStep for CrateStep<'_, S, I> {
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y_prev(&self) -> &[f64] {
+        self.y_prev.as_ref()
+    }
+    fn y(&self) -> &[f64] {
+        self.y.as_ref()
+    }
+    fn interpolate(&mut self, t: f64, out: &mut [f64]) -> bool {
+        match self.interpolator.interpolate(t) {
+            Ok(y) => {
+                out.copy_from_slice(y.as_ref());
+                true
+            }
+            Err(_) => false,
+        }
+    }
 }
 
 /// Output onto the sample grid of one piece, with progress reports and cancellation.
 ///
-/// `points` are sorted, within [ta, tb]; each is taken from the step that contains it: the step's
-/// end point exactly when it falls there, the method's dense output otherwise.
-struct GridSolout<'p, S> {
+/// `points` are sorted, within [ta, tb]; each is taken from the step that contains it: the
+/// step's end point exactly when it falls there, the piece's initial state when it is ta, the
+/// method's dense output otherwise.
+struct Grid<'p> {
     points: &'p [f64],
     next: usize,
-    /// Output times and states, pushed within their preallocated capacity.
+    /// Length of one state.
+    dim: usize,
+    /// Output times and states (rows of `dim`), pushed within their preallocated capacity.
     out_t: &'p mut Vec<f64>,
-    out_y: &'p mut Vec<S>,
+    out_y: &'p mut Vec<f64>,
     progress: &'p mut dyn FnMut(f64) -> bool,
     cancelled: bool,
     last_report: f64,
     report_every: f64,
 }
 
-impl<S: StateVec> Solout<f64, S> for &mut GridSolout<'_, S> {
-    fn solout<I>(
-        &mut self,
-        t_curr: f64,
-        t_prev: f64,
-        y_curr: &S,
-        _y_prev: &S,
-        interpolator: &mut I,
-        _solution: &mut Solution<f64, S>,
-    ) -> ControlFlag<f64, S>
-    where
-        I: Interpolation<f64, S> + ?Sized,
-    {
+impl Grid<'_> {
+    /// Take the points of one accepted step and report progress every `report_every` of
+    /// simulated time; false stops the integration (cancelled, or the dense output failed).
+    fn accept(&mut self, step: &mut impl AcceptedStep) -> bool {
+        let (t_prev, t_curr) = (step.t_prev(), step.t());
         while let Some(&t) = self.points.get(self.next) {
             let in_step = (t == t_prev && self.next == 0) || (t > t_prev && t <= t_curr);
             if !in_step {
@@ -665,26 +763,55 @@ impl<S: StateVec> Solout<f64, S> for &mut GridSolout<'_, S> {
                 continue;
             }
             if t == t_curr {
-                self.out_t.push(t);
-                self.out_y.push(y_curr.clone());
+                self.out_y.extend_from_slice(step.y());
+            } else if t == t_prev {
+                self.out_y.extend_from_slice(step.y_prev());
             } else {
-                match interpolator.interpolate(t) {
-                    Ok(y) => {
-                        self.out_t.push(t);
-                        self.out_y.push(y);
-                    }
-                    Err(_) => return ControlFlag::Terminate,
+                let row = self.out_y.len();
+                self.out_y.resize(row + self.dim, 0.0);
+                if !step.interpolate(t, &mut self.out_y[row..]) {
+                    self.out_y.truncate(row);
+                    return false;
                 }
             }
+            self.out_t.push(t);
             self.next += 1;
         }
         if t_curr - self.last_report >= self.report_every {
             self.last_report = t_curr;
             if !(self.progress)(t_curr) {
                 self.cancelled = true;
-                return ControlFlag::Terminate;
+                return false;
             }
         }
-        ControlFlag::Continue
+        true
+    }
+}
+
+impl<S: StateVec> Solout<f64, S> for &mut Grid<'_> {
+    fn solout<I>(
+        &mut self,
+        t_curr: f64,
+        t_prev: f64,
+        y_curr: &S,
+        y_prev: &S,
+        interpolator: &mut I,
+        _solution: &mut Solution<f64, S>,
+    ) -> ControlFlag<f64, S>
+    where
+        I: Interpolation<f64, S> + ?Sized,
+    {
+        let mut step = CrateStep {
+            t_prev,
+            t: t_curr,
+            y_prev,
+            y: y_curr,
+            interpolator,
+        };
+        if self.accept(&mut step) {
+            ControlFlag::Continue
+        } else {
+            ControlFlag::Terminate
+        }
     }
 }

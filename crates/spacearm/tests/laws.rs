@@ -232,11 +232,13 @@ fn energy_balance_holds_over_a_whole_run() {
         .fold(0.0, |a, x| a.max(x.abs()));
     let worst = res.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     // The residual is the integrator's, not the model's: it shrinks with the tolerance. Samples
-    // inside a piece carry the dense-output interpolation error (the quadratures are not under
-    // error control); samples on piece boundaries (0.2, 0.55, 0.85, 2 s) are step end points.
+    // inside a piece come from the dense output (the quadratures are not under error control);
+    // samples on piece boundaries (0.2, 0.55, 0.85, 2 s) are step end points. Measured with
+    // spacearm's DOP853: 4.4e-14 · scale anywhere, so 5e-13 leaves ~10× (with the crate's DOP853,
+    // whose dense output was wrong, it was 1.7e-9 · scale).
     assert!(scale > 1.0, "the loads did work: {scale}");
     assert!(
-        worst < 1e-8 * scale,
+        worst < 5e-13 * scale,
         "energy residual {worst:e} J (work scale {scale} J)"
     );
     assert!(
@@ -277,9 +279,10 @@ fn energy_is_conserved_without_friction_or_forcing() {
     let res = sim.trajectory.column("energy_residual").unwrap();
     let e0 = sim.trajectory.column("kinetic_energy").unwrap()[0];
     let worst = res.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    // 15 periods at rtol 1e-12: within 1e-9 of itself anywhere (dense output included) and
-    // within 1e-12 at the final step end point
-    assert!(worst < 1e-9 * e0, "{worst:e} of {e0} J");
+    // 15 periods at rtol 1e-12: within 1e-11 of itself anywhere (dense output included; measured
+    // 8.7e-13, so ~10× margin; the crate's DOP853 gave 3.1e-10) and within 1e-12 at the final
+    // step end point (measured 1.7e-13)
+    assert!(worst < 1e-11 * e0, "{worst:e} of {e0} J");
     assert!(
         res[res.len() - 1].abs() < 1e-12 * e0,
         "final {:e}",
@@ -455,7 +458,7 @@ fn rk4_converges_at_fourth_order() {
 
 #[test]
 fn adaptive_methods_meet_their_tolerance() {
-    // error falls with the tolerance, and DOP853 at rtol 1e-9 is within 1e-9 m of the reference
+    // error falls with the tolerance, and DOP853 at rtol 1e-9 is within 1e-10 m of the reference
     let mut m = Model::paper_arm(2.0);
     m.initial_rates = vec![2.0, 2.0];
     m.base.acceleration = [5.0, -5.0];
@@ -492,8 +495,9 @@ fn adaptive_methods_meet_their_tolerance() {
     m.solver.rtol = 1e-9;
     m.solver.atol = 1e-12;
     let e = ender_error(&m, &yref);
-    // global error: the default tolerances (rtol 1e-9) keep the ender within 2e-8 m over 2 s
-    assert!(e < 2e-8, "DOP853 at defaults: {e:e} m");
+    // global error: the default tolerances (rtol 1e-9) keep the ender within 1e-10 m over 2 s
+    // (measured 8.6e-12 m, dense output included; the crate's DOP853 gave 8.9e-9 m)
+    assert!(e < 1e-10, "DOP853 at defaults: {e:e} m");
 }
 
 #[test]
@@ -609,8 +613,9 @@ fn a_run_can_be_cancelled_from_the_progress_callback() {
 fn the_lean_output_agrees_with_the_full_one() {
     // Output::Ender integrates (θ, θ̇) without the energy quadratures: the step-size control sees
     // another error norm, so the two agree to their integration error, not bit for bit. Both are
-    // compared with a reference at rtol 1e-14 (their own error at rtol 1e-12 is ≈ 1e-9 rad on
-    // this case, dominated by the pulse with a moment on [0.55, 0.85) s).
+    // compared with a reference at rtol 1e-14: their own error at rtol 1e-12 is at most 5.2e-13
+    // rad (θ2, full; 1.3e-14 m for the ender), so 5e-12 leaves ~10× (with the crate's DOP853,
+    // whose dense output was wrong, it was ≈ 1e-9 rad).
     let mut m = everything_model(Method::Dop853);
     let mut reference = m.clone();
     reference.solver.rtol = 1e-14;
@@ -640,7 +645,7 @@ fn the_lean_output_agrees_with_the_full_one() {
                 .iter()
                 .zip(want)
                 .fold(0.0f64, |w, (x, y)| w.max((x - y).abs()));
-            assert!(worst < 3e-9, "{label} {c}: {worst:e}");
+            assert!(worst < 5e-12, "{label} {c}: {worst:e}");
         }
     }
 }
