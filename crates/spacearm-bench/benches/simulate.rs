@@ -87,5 +87,43 @@ fn paper_cases(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, e1_i1, paper_cases);
+/// One run of an E4-I1 ensemble, as `spacearm ensemble` does it (lean `Output::Ender`, a new
+/// disturbance seed per run); runs per second per core = 1 / this time. The ensemble's per-run
+/// metrics and PSD are not included (they are CLI work, measured by the `ensemble` command in
+/// docs/performance.md).
+fn ensemble_run(c: &mut Criterion) {
+    let path = bench::paper_dir().join("E4-I1.toml");
+    let text = std::fs::read_to_string(&path).expect("E4-I1.toml is shipped");
+    let base =
+        spacearm::scenario::load_str(&text, &path.to_string_lossy()).expect("E4-I1 is valid");
+    let spec = base.to_scenario();
+    let models: Vec<spacearm::Model> = (0..16u64)
+        .map(|k| {
+            let mut s = spec.clone();
+            if let Some(b) = &mut s.base {
+                for d in &mut b.disturbances {
+                    d.seed = 1000 + k;
+                }
+            }
+            spacearm::Model::new(&s).expect("a reseeded E4-I1 is valid")
+        })
+        .collect();
+    let options = spacearm::SimOptions {
+        output: spacearm::Output::Ender,
+    };
+    let mut group = c.benchmark_group("E4-I1 ensemble");
+    group.sample_size(20);
+    let mut k = 0;
+    group.bench_function("one run (8 s, Output::Ender)", |b| {
+        b.iter(|| {
+            k = (k + 1) % models.len();
+            black_box(
+                spacearm::simulate_with(&models[k], &options, &mut |_| true).expect("E4-I1 runs"),
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, e1_i1, paper_cases, ensemble_run);
 criterion_main!(benches);
