@@ -77,6 +77,16 @@ pub fn case_figures(
         scaling: SpectrogramScaling::Power,
     };
     let sg = spectrogram(&dy, fs, &opts).context("spectrogram of ender_dy")?;
+    // a signal that is identically zero (an arm at rest, a load along the arm) has no dB scale
+    let any_power = sg.values.iter().any(|v| *v > 0.0);
+    let (scale, label) = if any_power {
+        (
+            ColourScale::Decibel { floor_db: -60.0 },
+            "Power (dB re 1 mm²)",
+        )
+    } else {
+        (ColourScale::Linear, "Power (mm²)")
+    };
     for ext in ["png", "svg"] {
         let path = dir.join(format!("spectrogram_dy.{ext}"));
         spacearm_plot::spectrogram(
@@ -86,8 +96,8 @@ pub fn case_figures(
             &sg.frequencies_hz,
             &sg.values,
             Some(MAX_FREQ_HZ),
-            ColourScale::Decibel { floor_db: -60.0 },
-            "Power (dB re 1 mm²)",
+            scale,
+            label,
         )
         .with_context(|| format!("cannot draw `{}`", path.display()))?;
     }
@@ -131,7 +141,7 @@ pub fn case_figures(
             "Amplitude (mm)",
             &markers,
             Some(MAX_FREQ_HZ),
-            true,
+            sp.amplitudes.iter().any(|a| *a > 0.0),
         )
         .with_context(|| format!("cannot draw `{}`", path.display()))?;
     }

@@ -85,7 +85,7 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
 /// Write the resolved scenario, preceded by a comment naming where it came from.
 pub fn write_resolved_scenario(path: &Path, model: &Model, input: &Path) -> Result<()> {
     let text = format!(
-        "# Resolved by spacearm {} from {}: every default is filled in.\n{}",
+        "# Resolved by spacearm {} from {}: every default is filled in (but solver.step and analysis.tail, which follow the method and duration).\n{}",
         crate::summary::SPACEARM_VERSION,
         // a path with a line break must not end the comment
         input.display().to_string().replace(['\n', '\r'], " "),

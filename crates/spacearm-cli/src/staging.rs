@@ -26,12 +26,15 @@ pub struct Staging {
     out: PathBuf,
     tmp: PathBuf,
     committed: bool,
+    marker: &'static str,
 }
 
 impl Staging {
     /// Check that `out` may be replaced and create the empty temporary directory beside it.
-    pub fn begin(out: &Path) -> CliResult<Staging> {
-        check_replaceable(out)?;
+    /// `marker` is the file that marks this command's output (one of [`MARKERS`]): only an empty
+    /// directory or a previous output of the same command may be replaced.
+    pub fn begin(out: &Path, marker: &'static str) -> CliResult<Staging> {
+        check_replaceable(out, marker)?;
         let tmp = sibling(out, "tmp")?;
         // the parent may not exist yet
         if let Some(parent) = tmp.parent().filter(|p| !p.as_os_str().is_empty()) {
@@ -52,6 +55,7 @@ impl Staging {
             out: out.to_path_buf(),
             tmp,
             committed: false,
+            marker,
         })
     }
 
@@ -63,7 +67,7 @@ impl Staging {
     /// Replace `out` by the temporary directory.
     pub fn commit(mut self) -> CliResult<()> {
         // DIR may have changed while we were simulating
-        check_replaceable(&self.out)?;
+        check_replaceable(&self.out, self.marker)?;
         let rename = |from: &Path, to: &Path| {
             std::fs::rename(from, to)
                 .with_context(|| {
@@ -124,7 +128,7 @@ fn sibling(out: &Path, tag: &str) -> CliResult<PathBuf> {
 }
 
 /// Ok if `out` does not exist, is an empty directory or holds one of [`MARKERS`].
-pub fn check_replaceable(out: &Path) -> CliResult<()> {
+pub fn check_replaceable(out: &Path, marker: &str) -> CliResult<()> {
     let meta = match std::fs::symlink_metadata(out) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
         Err(e) => {
@@ -147,14 +151,23 @@ pub fn check_replaceable(out: &Path) -> CliResult<()> {
         .bad_input()?
         .next()
         .is_none();
-    if empty || MARKERS.iter().any(|m| out.join(m).is_file()) {
+    let other = MARKERS
+        .iter()
+        .find(|m| **m != marker && out.join(m).is_file());
+    if let Some(other) = other {
+        return Err(CliError::bad_input(anyhow!(
+            "`{}` holds the output of another spacearm command (it has {other}); refusing to replace it with this command's output: choose another --out",
+            out.display()
+        )));
+    }
+    if empty || out.join(marker).is_file() {
         Ok(())
     } else {
         Err(CliError::bad_input(anyhow!(
-            "`{}` exists and is not a spacearm output directory (it is not empty and holds no {}); \
+            "`{}` exists and is not an output directory of this command (it is not empty and holds no {}); \
              refusing to replace it: remove it or choose another --out",
             out.display(),
-            MARKERS.join(" or ")
+            marker
         )))
     }
 }

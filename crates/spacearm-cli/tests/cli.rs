@@ -472,7 +472,7 @@ fn a_directory_that_is_not_ours_is_not_replaced() {
     let o = run(&["run", s(&scenario), "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("not a spacearm output"),
+        stderr(&o).contains("not an output directory of this command"),
         "{}",
         stderr(&o)
     );
@@ -1271,6 +1271,7 @@ fn sweep_shards_merge_to_the_unsharded_result_and_resume_after_a_crash() {
         &lines[2][..lines[2].len() / 2]
     );
     std::fs::write(broken.join("results.csv"), partial).unwrap();
+    std::fs::copy(full.join("sweep-plan.txt"), broken.join("sweep-plan.txt")).unwrap();
     let o = run(&["sweep", s(&sweep), "--out", s(&broken), "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
@@ -1421,4 +1422,76 @@ fn an_ensemble_needs_a_disturbance() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("base.disturbance"), "{}", stderr(&o));
     assert!(!dir.exists());
+}
+
+#[test]
+fn a_sweep_does_not_resume_a_different_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(tmp.path(), "");
+    let out = tmp.path().join("out");
+    assert!(
+        run(&["sweep", s(&sweep), "--out", s(&out), "-q"])
+            .status
+            .success()
+    );
+    // the same keys, other values: same header, different plan
+    let text = std::fs::read_to_string(&sweep)
+        .unwrap()
+        .replace("[200.0, 300]", "[150.0, 300]");
+    std::fs::write(&sweep, text).unwrap();
+    let before = std::fs::read(out.join("results.csv")).unwrap();
+    let o = run(&["sweep", s(&sweep), "--out", s(&out), "-q"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("different sweep"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("results.csv")).unwrap(), before);
+}
+
+#[test]
+fn one_command_does_not_replace_another_commands_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    let out = tmp.path().join("paper");
+    assert!(
+        run(&[
+            "paper",
+            "--scenarios",
+            s(&scenarios),
+            "--out",
+            s(&out),
+            "-q"
+        ])
+        .status
+        .success()
+    );
+    let sc = write(tmp.path(), "small.toml", SMALL);
+    let o = run(&["run", s(&sc), "--out", s(&out), "-q"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(out.join("index.json").is_file(), "the paper output is kept");
+}
+
+#[test]
+fn a_sweep_over_the_method_uses_each_methods_default_step() {
+    // regression: the resolved scenario used to freeze the adaptive default step (the duration),
+    // so switching to rk4 in a sweep ran RK4 with one step per piece
+    let tmp = tempfile::tempdir().unwrap();
+    write(
+        tmp.path(),
+        "small.toml",
+        &SMALL.replace("[solver]\nmethod = \"dop853\"\n", "[solver]\n"),
+    );
+    let sweep = write(
+        tmp.path(),
+        "m.toml",
+        "scenario = \"small.toml\"\n[[parameter]]\nkey = \"solver.method\"\nvalues = [\"dop853\", \"rk4\"]\n",
+    );
+    let out = tmp.path().join("m");
+    let o = run(&["sweep", s(&sweep), "--out", s(&out), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = rows(&out.join("results.csv"));
+    let peak = |l: &str| l.split(',').nth(7).unwrap().parse::<f64>().unwrap();
+    let (a, b) = (peak(&r[1]), peak(&r[2]));
+    assert!(
+        (a - b).abs() < 1e-6 * a.abs().max(1e-3),
+        "dop853 {a} vs rk4 {b}"
+    );
 }

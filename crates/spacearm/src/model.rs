@@ -107,6 +107,10 @@ pub struct Solver {
     pub step: f64,
     /// Largest number of steps in one event-free segment.
     pub max_steps: usize,
+    /// True when `step` was not given and holds the method's default (RK4: 1e-3 s; adaptive:
+    /// the duration). A resolved scenario then leaves `step` out, so that changing the method
+    /// or the duration (in a sweep, say) gets the new default rather than the old value.
+    pub step_is_default: bool,
 }
 
 /// Settings of the response metrics (`[analysis]`); they change no simulated value.
@@ -118,6 +122,8 @@ pub struct Analysis {
     pub band: f64,
     /// Number of dominant frequencies reported per signal, ≥ 1.
     pub dominant_count: usize,
+    /// True when `tail` was not given (min(1 s, duration)); a resolved scenario then leaves it out.
+    pub tail_is_default: bool,
 }
 
 impl Default for Analysis {
@@ -126,6 +132,7 @@ impl Default for Analysis {
             tail: 1.0,
             band: 0.02,
             dominant_count: 3,
+            tail_is_default: true,
         }
     }
 }
@@ -196,6 +203,7 @@ impl Model {
                 atol: 1e-12,
                 step: duration,
                 max_steps: 1_000_000,
+                step_is_default: true,
             },
             analysis: Analysis::default(),
         }

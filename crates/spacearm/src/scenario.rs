@@ -725,6 +725,7 @@ impl Model {
                     }
                     m => m as usize,
                 },
+                step_is_default: s.step.is_none(),
             }
         };
 
@@ -830,6 +831,7 @@ impl Model {
                 }
                 c => c as usize,
             },
+            tail_is_default: a.tail.is_none(),
         };
 
         Ok(Model {
@@ -903,7 +905,7 @@ impl Model {
                 method: Some(self.solver.method.name().into()),
                 rtol: Some(self.solver.rtol),
                 atol: Some(self.solver.atol),
-                step: Some(self.solver.step),
+                step: (!self.solver.step_is_default).then_some(self.solver.step),
                 max_steps: Some(self.solver.max_steps as u64),
             }),
             initial: Some(InitialSpec {
@@ -990,7 +992,7 @@ impl Model {
                 })
                 .collect(),
             analysis: Some(AnalysisSpec {
-                tail: Some(self.analysis.tail),
+                tail: (!self.analysis.tail_is_default).then_some(self.analysis.tail),
                 band: Some(self.analysis.band),
                 dominant_count: Some(self.analysis.dominant_count as u64),
             }),

@@ -22,6 +22,9 @@ use std::io::Write;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+/// The file that marks this command's output directory.
+const MARKER: &str = "ensemble.json";
+
 use anyhow::{Context, anyhow};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -99,7 +102,7 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
         })
         .collect::<anyhow::Result<_>>()
         .failure()?;
-    let staging = Staging::begin(&args.out)?;
+    let staging = Staging::begin(&args.out, MARKER)?;
     let start = std::time::Instant::now();
 
     let stop = std::sync::Arc::new(AtomicBool::new(false));

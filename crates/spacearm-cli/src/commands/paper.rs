@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+/// The file that marks this command's output directory.
+const MARKER: &str = INDEX;
+
 use anyhow::{Context, anyhow};
 use indicatif::ProgressBar;
 use serde::Serialize;
@@ -76,7 +79,7 @@ struct IndexEntry {
 pub fn paper(args: &PaperArgs) -> CliResult<()> {
     let scenarios = args.scenarios.clone().unwrap_or_else(default_scenarios);
     let cases = load_cases(&scenarios)?;
-    let staging = Staging::begin(&args.out)?;
+    let staging = Staging::begin(&args.out, MARKER)?;
 
     // one bar over the simulated time of all cases
     let total_s: f64 = cases.iter().map(|c| c.model.duration).sum();

@@ -6,10 +6,13 @@ use crate::output::write_case;
 use crate::progress;
 use crate::staging::Staging;
 
+/// The file that marks this command's output directory.
+const MARKER: &str = crate::output::SUMMARY;
+
 /// Load, simulate and write one case into `args.out`, atomically.
 pub fn run(args: &RunArgs) -> CliResult<()> {
     let model = super::load_scenario(&args.scenario)?;
-    let staging = Staging::begin(&args.out)?;
+    let staging = Staging::begin(&args.out, MARKER)?;
 
     // simulate, with a bar over simulated time when someone is watching
     let bar = progress::bar(model.duration, args.quiet, &model.name);

@@ -110,6 +110,39 @@ pub fn sweep(args: &SweepArgs) -> CliResult<()> {
         h.extend(METRICS.iter().map(|m| m.to_string()));
         h.join(",")
     };
+    // the plan's fingerprint: a restart resumes only the same sweep of the same scenario
+    let fingerprint = {
+        let mut text = format!("{header}\n{}\n", base.to_toml());
+        for r in &runs {
+            let vals: Vec<String> = r.values.iter().map(|v| v.to_string()).collect();
+            text.push_str(&format!("{} {}\n", r.index, vals.join(" ")));
+        }
+        // FNV-1a, 64 bits: a change detector, not a security measure
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes() {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    };
+    let plan_path = args.out.join("sweep-plan.txt");
+    if path.exists() {
+        let old = std::fs::read_to_string(&plan_path).unwrap_or_default();
+        if old.trim() != fingerprint {
+            return Err(CliError::bad_input(anyhow!(
+                "`{}` holds results of a different sweep or scenario (its plan {} differs from this one's, {fingerprint}): use another --out",
+                path.display(),
+                if old.trim().is_empty() {
+                    "is missing"
+                } else {
+                    old.trim()
+                }
+            )));
+        }
+    } else {
+        std::fs::write(&plan_path, format!("{fingerprint}\n"))
+            .with_context(|| format!("cannot write `{}`", plan_path.display()))
+            .failure()?;
+    }
     let done = resume(&path, &header)?;
     let todo: Vec<&RunSpec> = mine
         .into_iter()
