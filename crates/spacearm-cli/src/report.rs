@@ -285,13 +285,25 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
         2,
         "Every number the paper states, beside ours".into(),
     ));
-    let zeta_omega = bare
-        .first()
-        .map(|m| m.damping_ratio * 2.0 * std::f64::consts::PI * m.frequency_hz);
-    let decay_note = |paper_s: f64| -> String {
-        match zeta_omega {
+    // the first mode of a case's arm after its captures (the bare arm if it captures nothing)
+    let first_mode = |m: &Model| -> Option<Mode> {
+        modes_captured(m)
+            .unwrap_or_else(|| modes(m))
+            .first()
+            .cloned()
+    };
+    let decay_rate = |m: &Model| {
+        first_mode(m).map(|f| f.damping_ratio * 2.0 * std::f64::consts::PI * f.frequency_hz)
+    };
+    let decay_note = |m: &Model, paper_s: f64| -> String {
+        match decay_rate(m) {
             Some(zw) => format!(
-                "our first mode decays as e^(−{zw:.2} t), reaching 2 % in {:.2} s; the paper's {paper_s} s needs a decay rate of about {:.2} s⁻¹, i.e. less damping than eq. (14) with its stated coefficients gives (or a looser, visual criterion)",
+                "our first mode{} decays as e^(−{zw:.2} t), reaching 2 % in {:.2} s; the paper's {paper_s} s needs a decay rate of about {:.2} s⁻¹, i.e. less damping than eq. (14) with its stated coefficients gives (or a looser, visual criterion)",
+                if m.captures.is_empty() {
+                    ""
+                } else {
+                    " (target attached)"
+                },
                 (50f64).ln() / zw,
                 (50f64).ln() / paper_s
             ),
@@ -323,7 +335,7 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
         ]);
     };
     for (case, paper_settle) in [("E1-I1", 2.5), ("E1-I2", 3.5), ("E1-I3", 5.0)] {
-        if let Some((s, _)) = find(case) {
+        if let Some((s, model)) = find(case) {
             let dy = &s.metrics.ender_dy;
             let dx = &s.metrics.ender_dx;
             row(
@@ -338,7 +350,7 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
                     mm(dy.final_offset),
                     mm(dx.final_offset)
                 ),
-                decay_note(paper_settle),
+                decay_note(model, paper_settle),
             );
             let paper_f = if case == "E1-I3" { "3.3 Hz" } else { "4.3 Hz" };
             row(
@@ -376,7 +388,7 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
             freq_note(),
         );
     }
-    if let Some((s, _)) = find("E2-I3") {
+    if let Some((s, e2i3)) = find("E2-I3") {
         row(
             "3.4.2",
             "E2-I3",
@@ -396,7 +408,7 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
                     11.5 / 7.5,
                     7.5e-3 / bare,
                     11.5e-3 / ours,
-                    decay_note(4.0)
+                    decay_note(e2i3, 4.0)
                 )
             },
         );
@@ -499,10 +511,37 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
                 "noise content of y",
                 &format!("0–{paper_band} Hz"),
                 format!("99 % of the late power below {f99:.1} Hz"),
-                format!(
-                    "the response to the disturbance is filtered by the arm's modes (first at {:.2} Hz)",
-                    first_damped(&bare)
-                ),
+                {
+                    let m = models.iter().find(|m| m.name == name);
+                    let bands: Vec<String> = m
+                        .map(|m| {
+                            m.base
+                                .disturbances
+                                .iter()
+                                .map(|d| {
+                                    let (lo, hi) = d.spectrum().support();
+                                    format!("[{lo:.1}, {hi:.1}] Hz")
+                                })
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    let f1 = m
+                        .and_then(|m| first_mode(m))
+                        .map_or(f64::NAN, |f| f.damped_frequency_hz);
+                    format!(
+                        "set by our disturbance's own band, {} (the paper gives the shape, not the band edges), shaped by the arm's first mode at {f1:.2} Hz{}",
+                        if bands.is_empty() {
+                            "—".to_string()
+                        } else {
+                            bands.join(", ")
+                        },
+                        if sec == "3.4.4" {
+                            "; a narrow band around 2 Hz gives the paper's 0–6 Hz content only if it is wider than ours"
+                        } else {
+                            ""
+                        }
+                    )
+                },
             );
         }
     }
@@ -526,8 +565,9 @@ fn build(models: &[&Model], cases: &[Finished]) -> Result<Vec<Block>> {
     ));
     b.push(Block::Paragraph(
         "With its stated parameters the paper's frequencies, offsets and amplitudes cannot be reached. \
-         Each row changes one parameter and finds, by bisection on spacearm's modal analysis or \
-         simulation, the value that reproduces one of the paper's numbers."
+         Each row changes one parameter. The first three find, by bisection on spacearm's modal \
+         analysis or simulation, the value that reproduces one of the paper's numbers; the last \
+         tries the base frequency that the paper's 2 Hz suggests and shows how close it comes."
             .into(),
     ));
     b.push(Block::Table(

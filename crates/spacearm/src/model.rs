@@ -158,7 +158,7 @@ pub struct Model {
     pub initial_rates: Vec<f64>,
     /// Simulated time (s), > 0.
     pub duration: f64,
-    /// Output sample rate (Hz): samples at t_k = k/output_rate, k = 0..=round(duration·output_rate).
+    /// Output sample rate (Hz): samples at t_k = k/output_rate, k = 0..=⌊duration·output_rate⌋.
     pub output_rate: f64,
     /// Integrator settings.
     pub solver: Solver,
@@ -174,7 +174,9 @@ impl Model {
 
     /// Number of output samples.
     pub fn sample_count(&self) -> usize {
-        (self.duration * self.output_rate).round() as usize + 1
+        // ⌊T·rate⌋ + 1 samples, so the last one is at or before T (a relative 1e-12 absorbs the
+        // rounding of products such as 8.0 × 1000.0 that are integers in exact arithmetic)
+        (self.duration * self.output_rate * (1.0 + 1e-12)).floor() as usize + 1
     }
 
     /// The output sample times t_k = k / output_rate.
