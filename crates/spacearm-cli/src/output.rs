@@ -7,8 +7,9 @@
 //! | `scenario.toml`  | the resolved scenario ([`Model::to_toml`]), every default filled in |
 //! | figures          | with `--figures` (always for `paper`): see [`crate::figures`]      |
 //!
-//! Numbers in the CSV are Rust's `{}` Display of f64: the shortest decimal that reads back to
-//! the same bits, so the file is exact and the same on every machine.
+//! Numbers in the CSV are the shortest decimal that reads back to the same bits (positional for
+//! 1e-4 ≤ |x| < 1e15, scientific otherwise; see [`write_number`]), so the file is exact and the
+//! same on every machine.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -65,13 +66,25 @@ pub fn write_timeseries(path: &Path, traj: &Trajectory) -> Result<()> {
                 if i > 0 {
                     w.write_all(b",")?;
                 }
-                write!(w, "{}", col[k])?;
+                write_number(&mut w, col[k])?;
             }
             w.write_all(b"\n")?;
         }
         w.flush()
     };
     write().with_context(|| format!("cannot write `{}`", path.display()))
+}
+
+/// Write `x` exactly (the shortest decimal that reads back to the same bits): positional for
+/// 1e-4 ≤ |x| < 1e15 and zero, scientific otherwise (`1.4617991701357344e-30` rather than 46
+/// digits of zeros). Both forms are Rust's shortest round-trip formatting.
+pub fn write_number(w: &mut impl Write, x: f64) -> std::io::Result<()> {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
+        write!(w, "{x}")
+    } else {
+        write!(w, "{x:e}")
+    }
 }
 
 /// Write `value` as pretty JSON followed by a newline.
@@ -92,4 +105,36 @@ pub fn write_resolved_scenario(path: &Path, model: &Model, input: &Path) -> Resu
         model.to_toml()
     );
     std::fs::write(path, text).with_context(|| format!("cannot write `{}`", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_number;
+
+    #[test]
+    fn numbers_round_trip_exactly_in_both_forms() {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            1e-4,
+            9.99e-5,
+            1.4617991701357344e-30,
+            -3.5e244,
+            123456.789,
+            1e15,
+            f64::MIN_POSITIVE,
+        ] {
+            let mut b = Vec::new();
+            write_number(&mut b, x).unwrap();
+            let s = String::from_utf8(b).unwrap();
+            assert_eq!(
+                s.parse::<f64>().unwrap().to_bits(),
+                x.to_bits(),
+                "{x} -> {s}"
+            );
+            assert!(s.len() <= 24, "{s}");
+        }
+    }
 }
