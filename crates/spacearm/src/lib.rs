@@ -34,6 +34,7 @@ pub mod dynamics;
 pub mod error;
 pub mod friction;
 pub mod inertia;
+pub mod key_path;
 pub mod kinematics;
 pub mod linalg;
 pub mod loads;

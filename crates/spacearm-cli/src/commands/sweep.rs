@@ -369,7 +369,7 @@ fn plan(spec: &SweepSpec, base: &Model, fname: &str) -> anyhow::Result<Vec<RunSp
             for (p, v) in spec.parameters.iter().zip(&given) {
                 // the value as applied (an integer given for a float becomes that float)
                 values.push(
-                    set_path(&mut t, &p.key, v.clone())
+                    spacearm::key_path::set_key_path(&mut t, &p.key, v.clone())
                         .map_err(|e| anyhow!("{fname}: parameter key `{}`: {e}", p.key))?,
                 );
             }
@@ -396,62 +396,6 @@ fn plan(spec: &SweepSpec, base: &Model, fname: &str) -> anyhow::Result<Vec<RunSp
             })
         })
         .collect()
-}
-
-/// Set the value at a key path (`link[1].mass`, `base.rotation.frequency`) of a resolved scenario;
-/// the key must exist, and the value must have its type (an integer is accepted for a float).
-pub fn set_path(
-    t: &mut toml::Table,
-    path: &str,
-    value: toml::Value,
-) -> Result<toml::Value, String> {
-    let parts: Vec<&str> = path.split('.').collect();
-    let mut table = t;
-    for (i, part) in parts.iter().enumerate() {
-        let last = i + 1 == parts.len();
-        let (name, index) = match part.split_once('[') {
-            Some((n, rest)) => {
-                let idx = rest
-                    .strip_suffix(']')
-                    .and_then(|x| x.parse::<usize>().ok())
-                    .ok_or_else(|| format!("bad index in `{part}`"))?;
-                (n, Some(idx))
-            }
-            None => (*part, None),
-        };
-        let entry = table
-            .get_mut(name)
-            .ok_or_else(|| format!("the resolved scenario has no key `{name}` here"))?;
-        let entry = match index {
-            Some(idx) => {
-                let arr = entry
-                    .as_array_mut()
-                    .ok_or_else(|| format!("`{name}` is not an array"))?;
-                let len = arr.len();
-                arr.get_mut(idx)
-                    .ok_or_else(|| format!("`{name}` has {len} elements, no index {idx}"))?
-            }
-            None => entry,
-        };
-        if last {
-            let v = match (&*entry, value) {
-                (toml::Value::Float(_), toml::Value::Integer(x)) => toml::Value::Float(x as f64),
-                (toml::Value::Integer(_), toml::Value::Float(x))
-                    if x.fract() == 0.0 && x.abs() < 9e15 =>
-                {
-                    toml::Value::Integer(x as i64)
-                }
-                (old, v) if old.same_type(&v) => v,
-                (old, v) => return Err(format!("expected a {}, got {v}", old.type_str())),
-            };
-            *entry = v.clone();
-            return Ok(v);
-        }
-        table = entry
-            .as_table_mut()
-            .ok_or_else(|| format!("`{part}` is not a table"))?;
-    }
-    Err("empty key path".into())
 }
 
 /// The runs already in `path` (and repair of a trailing partial line).
