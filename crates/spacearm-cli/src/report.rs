@@ -41,10 +41,7 @@ fn mm(x: f64) -> String {
 
 /// The strongest peak above 0.5 Hz (below it lies the record's slow drift, not a vibration).
 fn main_frequency(m: &SignalMetrics) -> Option<f64> {
-    m.dominant_frequencies
-        .iter()
-        .find(|p| p.frequency_hz > 0.5)
-        .map(|p| p.frequency_hz)
+    Some(m.main_frequency_hz()).filter(|f| !f.is_nan())
 }
 
 fn freq_list(m: &SignalMetrics) -> String {

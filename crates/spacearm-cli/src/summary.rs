@@ -108,6 +108,29 @@ pub struct SignalMetrics {
     pub dominant_frequencies: Vec<FrequencyAmplitude>,
 }
 
+impl SignalMetrics {
+    /// The strongest spectral peak above 0.5 Hz (below it lies the record's slow drift, not a
+    /// vibration), NaN if none.
+    pub fn main_frequency_hz(&self) -> f64 {
+        self.dominant_frequencies
+            .iter()
+            .find(|p| p.frequency_hz > 0.5)
+            .map_or(f64::NAN, |p| p.frequency_hz)
+    }
+
+    /// The five per-signal columns of `runs.csv` and `results.csv`: peak_abs, final_offset,
+    /// final_amplitude, settling_time, dominant_frequency_hz (the main frequency).
+    pub fn csv_cells(&self) -> [f64; 5] {
+        [
+            self.peak_abs,
+            self.final_offset,
+            self.final_amplitude,
+            self.settling_time,
+            self.main_frequency_hz(),
+        ]
+    }
+}
+
 /// One spectral peak.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FrequencyAmplitude {

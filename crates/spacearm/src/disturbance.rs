@@ -61,6 +61,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
 use crate::error::ModelError;
+use crate::scenario::{finite, non_negative, positive};
 
 /// Most components in one disturbance (each costs about 1.6 ns per exact evaluation, so 16·S·K·1.6 ns
 /// to build the table; evaluating the table does not depend on K).
@@ -646,41 +647,6 @@ fn grid(lo: f64, hi: f64, duration: f64) -> Result<(usize, f64), ModelError> {
 #[inline(always)]
 fn cmul(ar: f64, ai: f64, br: f64, bi: f64) -> (f64, f64) {
     (ar * br - ai * bi, ar * bi + ai * br)
-}
-
-fn finite(key: &str, x: f64) -> Result<f64, ModelError> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(ModelError::NonFinite {
-            key: key.into(),
-            value: x,
-        })
-    }
-}
-
-fn positive(key: &str, x: f64) -> Result<f64, ModelError> {
-    finite(key, x)?;
-    if x > 0.0 {
-        Ok(x)
-    } else {
-        Err(ModelError::NonPositive {
-            key: key.into(),
-            value: x,
-        })
-    }
-}
-
-fn non_negative(key: &str, x: f64) -> Result<f64, ModelError> {
-    finite(key, x)?;
-    if x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(ModelError::Negative {
-            key: key.into(),
-            value: x,
-        })
-    }
 }
 
 #[cfg(test)]

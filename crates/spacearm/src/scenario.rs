@@ -376,7 +376,7 @@ fn span_of(source: &str, key: &str) -> Option<usize> {
     best
 }
 
-fn finite(key: &str, x: f64) -> Result<f64, ModelError> {
+pub(crate) fn finite(key: &str, x: f64) -> Result<f64, ModelError> {
     if x.is_finite() {
         Ok(x)
     } else {
@@ -387,7 +387,7 @@ fn finite(key: &str, x: f64) -> Result<f64, ModelError> {
     }
 }
 
-fn positive(key: &str, x: f64) -> Result<f64, ModelError> {
+pub(crate) fn positive(key: &str, x: f64) -> Result<f64, ModelError> {
     finite(key, x)?;
     if x > 0.0 {
         Ok(x)
@@ -399,7 +399,7 @@ fn positive(key: &str, x: f64) -> Result<f64, ModelError> {
     }
 }
 
-fn non_negative(key: &str, x: f64) -> Result<f64, ModelError> {
+pub(crate) fn non_negative(key: &str, x: f64) -> Result<f64, ModelError> {
     finite(key, x)?;
     if x >= 0.0 {
         Ok(x)

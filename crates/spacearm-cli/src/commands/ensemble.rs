@@ -280,20 +280,7 @@ fn one_run(i: usize, seeds: &[u64], m: &Model, stop: &AtomicBool) -> anyhow::Res
     row.extend(seeds.iter().map(|s| s.to_string()));
     for x in [&dx, &dy] {
         let s = signal_metrics(x, m.output_rate, &m.analysis)?;
-        let f = s
-            .dominant_frequencies
-            .iter()
-            .find(|p| p.frequency_hz > 0.5)
-            .map_or(f64::NAN, |p| p.frequency_hz);
-        for v in [
-            s.peak_abs,
-            s.final_offset,
-            s.final_amplitude,
-            s.settling_time,
-            f,
-        ] {
-            row.push(v.to_string());
-        }
+        row.extend(s.csv_cells().iter().map(|v| v.to_string()));
     }
     let psd = spacearm_signal::welch(&dy, m.output_rate, &welch_options(m, dy.len()))
         .context("Welch PSD of ender_dy")?

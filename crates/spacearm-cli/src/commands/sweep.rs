@@ -472,22 +472,7 @@ fn run_one(r: &RunSpec, stop: &AtomicBool) -> Option<String> {
             for col in ["ender_dx", "ender_dy"] {
                 let x = sim.trajectory.column(col).unwrap_or(&[]);
                 match signal_metrics(x, m.output_rate, &m.analysis) {
-                    Ok(s) => {
-                        let f = s
-                            .dominant_frequencies
-                            .iter()
-                            .find(|p| p.frequency_hz > 0.5)
-                            .map_or(f64::NAN, |p| p.frequency_hz);
-                        for v in [
-                            s.peak_abs,
-                            s.final_offset,
-                            s.final_amplitude,
-                            s.settling_time,
-                            f,
-                        ] {
-                            row.push(v.to_string());
-                        }
-                    }
+                    Ok(s) => row.extend(s.csv_cells().iter().map(|v| v.to_string())),
                     Err(e) => {
                         row.extend((0..5).map(|_| "NaN".to_string()));
                         status = csv_quote(&format!("metrics failed: {e:#}"));
