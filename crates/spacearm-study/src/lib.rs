@@ -9,6 +9,7 @@
 //! Model ──simulate──▶ Simulation ──summary::summarize──▶ Summary (summary.json)
 //! Model ──ensemble::Ensemble::run(k)──▶ EnsembleRun ──ensemble::{band, mean_psd}──▶ ensemble.csv, psd.csv
 //! Model + sweep::SweepSpec ──sweep::Plan::run(k)──▶ Run ──sweep::row──▶ Row (one line of results.csv)
+//! Model + fit::FitSpec ──fit::Problem::new──▶ Problem ──fit::fit──▶ Fit (fit.json, the fitted model)
 //! ```
 //!
 //! [`runner::run`] is the one parallel runner (an index pool with cancellation, results in
@@ -20,6 +21,7 @@
 
 pub mod ensemble;
 pub mod error;
+pub mod fit;
 pub mod modes;
 pub mod runner;
 pub mod summary;

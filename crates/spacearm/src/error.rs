@@ -79,6 +79,10 @@ pub enum SimError {
     /// after it was built); nothing was simulated.
     #[error("the model is invalid: {0}")]
     InvalidModel(ModelError),
+    /// Output time `index` of `simulate_at` lies outside [0, duration] or before the one before
+    /// it; nothing was simulated.
+    #[error("output time {index} ({time} s) is outside the run or before the one before it")]
+    OutputTimes { index: usize, time: f64 },
 }
 
 impl SimError {
@@ -90,7 +94,7 @@ impl SimError {
             | SimError::TooManySteps { time, .. }
             | SimError::Integrator { time, .. }
             | SimError::Cancelled { time } => time,
-            SimError::InvalidModel(_) => 0.0,
+            SimError::InvalidModel(_) | SimError::OutputTimes { .. } => 0.0,
         }
     }
 }

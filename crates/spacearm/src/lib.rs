@@ -60,7 +60,7 @@ pub use friction::{Coefficient, Friction, FrictionLaw};
 pub use loads::LoadPulse;
 pub use model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
 pub use simulate::{
-    Output, SimOptions, Simulation, SolverStats, Trajectory, simulate, simulate_with,
+    Output, SimOptions, Simulation, SolverStats, Trajectory, simulate, simulate_at, simulate_with,
     simulate_with_progress,
 };
 pub use validation::{MAX_LINKS, MAX_OUTPUT_BYTES, MAX_SAMPLES};

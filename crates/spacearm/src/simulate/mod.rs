@@ -168,23 +168,55 @@ pub fn simulate_with(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
     model.validate().map_err(SimError::InvalidModel)?;
+    run_at(model, options, model.sample_times(), progress)
+}
+
+/// [`simulate_with`] with the output samples at `times` (s) instead of the grid
+/// t_k = k/output_rate: the integrator's dense output at any instants (`spacearm fit` compares
+/// a simulation with a measurement at its own times). `times` must be non-decreasing and inside
+/// [0, duration], else [`SimError::OutputTimes`]; as on the grid, a sample at an event time
+/// shows the state just after the event.
+pub fn simulate_at(
+    model: &Model,
+    options: &SimOptions,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Simulation, SimError> {
+    model.validate().map_err(SimError::InvalidModel)?;
+    let bad = times
+        .iter()
+        .enumerate()
+        .find(|&(k, &t)| !(0.0..=model.duration).contains(&t) || (k > 0 && t < times[k - 1]));
+    if let Some((index, &time)) = bad {
+        return Err(SimError::OutputTimes { index, time });
+    }
+    run_at(model, options, times.to_vec(), progress)
+}
+
+/// Integrate with output at `times` (checked), choosing the state's storage.
+fn run_at(
+    model: &Model,
+    options: &SimOptions,
+    times: Vec<f64>,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Simulation, SimError> {
     let selection = options.output.selection(model.n());
     // energy columns integrate the three works too (2N + 3 components)
     let works = selection.needs() >= crate::columns::Stage::Energy;
     match (model.n(), works) {
-        (1, true) => run_pieces::<[f64; 5]>(model, selection, progress),
-        (2, true) => run_pieces::<[f64; 7]>(model, selection, progress),
-        (3, true) => run_pieces::<[f64; 9]>(model, selection, progress),
-        (4, true) => run_pieces::<[f64; 11]>(model, selection, progress),
-        (5, true) => run_pieces::<[f64; 13]>(model, selection, progress),
-        (6, true) => run_pieces::<[f64; 15]>(model, selection, progress),
-        (1, false) => run_pieces::<[f64; 2]>(model, selection, progress),
-        (2, false) => run_pieces::<[f64; 4]>(model, selection, progress),
-        (3, false) => run_pieces::<[f64; 6]>(model, selection, progress),
-        (4, false) => run_pieces::<[f64; 8]>(model, selection, progress),
-        (5, false) => run_pieces::<[f64; 10]>(model, selection, progress),
-        (6, false) => run_pieces::<[f64; 12]>(model, selection, progress),
-        _ => run_pieces::<Vec<f64>>(model, selection, progress),
+        (1, true) => run_pieces::<[f64; 5]>(model, selection, times, progress),
+        (2, true) => run_pieces::<[f64; 7]>(model, selection, times, progress),
+        (3, true) => run_pieces::<[f64; 9]>(model, selection, times, progress),
+        (4, true) => run_pieces::<[f64; 11]>(model, selection, times, progress),
+        (5, true) => run_pieces::<[f64; 13]>(model, selection, times, progress),
+        (6, true) => run_pieces::<[f64; 15]>(model, selection, times, progress),
+        (1, false) => run_pieces::<[f64; 2]>(model, selection, times, progress),
+        (2, false) => run_pieces::<[f64; 4]>(model, selection, times, progress),
+        (3, false) => run_pieces::<[f64; 6]>(model, selection, times, progress),
+        (4, false) => run_pieces::<[f64; 8]>(model, selection, times, progress),
+        (5, false) => run_pieces::<[f64; 10]>(model, selection, times, progress),
+        (6, false) => run_pieces::<[f64; 12]>(model, selection, times, progress),
+        _ => run_pieces::<Vec<f64>>(model, selection, times, progress),
     }
 }
 
@@ -193,9 +225,10 @@ pub fn simulate_with(
 fn run_pieces<S: StateVec>(
     model: &Model,
     selection: Selection,
+    times: Vec<f64>,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
-    let mut run = Run::<S>::new(model, selection)?;
+    let mut run = Run::<S>::new(model, selection, times)?;
     for piece in pieces(model, run.times()) {
         run.apply_captures(piece.start)?;
         run.set_load(piece.start);

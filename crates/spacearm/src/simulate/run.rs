@@ -26,7 +26,7 @@ pub(super) struct Run<'a, S> {
     /// The integrated state at the start of the next piece: θ, θ̇ and, when energy columns are
     /// selected, the works W_load, W_base, D_friction.
     y: Vec<f64>,
-    /// The output sample times t_k = k / output_rate.
+    /// The output sample times (t_k = k / output_rate, or the caller's of `simulate_at`).
     times: Vec<f64>,
     /// The output, one vector per selected column.
     columns: Vec<Vec<f64>>,
@@ -43,8 +43,11 @@ pub(super) struct Run<'a, S> {
 
 impl<'a, S: StateVec> Run<'a, S> {
     /// The run's buffers and the initial state, with (T_rel + V)(0) from one evaluation at t = 0.
-    pub(super) fn new(model: &'a Model, selection: Selection) -> Result<Self, SimError> {
-        let times = model.sample_times();
+    pub(super) fn new(
+        model: &'a Model,
+        selection: Selection,
+        times: Vec<f64>,
+    ) -> Result<Self, SimError> {
         let works = if selection.needs() >= Stage::Energy {
             3
         } else {
