@@ -141,14 +141,19 @@ impl LmResult {
     }
 }
 
+/// r(x): `Ok(None)` where it is not defined.
+pub type Residuals<'a, E> = &'a mut dyn FnMut(&[f64]) -> Result<Option<Vec<f64>>, E>;
+/// J at x, given r(x).
+pub type Jacobian<'a, E> = &'a mut dyn FnMut(&[f64], &[f64]) -> Result<DMatrix<f64>, E>;
+
 /// Minimize ½‖r(x)‖² from `x0`. `residuals(x)` is r(x) (`Ok(None)`: not defined at x);
 /// `jacobian(x, r)` is J at x, given r = r(x). The residuals at `x0` must be defined
 /// (`Ok(None)` there returns `Err(None)`); any `Err(e)` of the callbacks is returned as
 /// `Err(Some(e))`.
 pub fn minimize<E>(
     x0: &[f64],
-    residuals: &mut dyn FnMut(&[f64]) -> Result<Option<Vec<f64>>, E>,
-    jacobian: &mut dyn FnMut(&[f64], &[f64]) -> Result<DMatrix<f64>, E>,
+    residuals: Residuals<'_, E>,
+    jacobian: Jacobian<'_, E>,
     options: &LmOptions,
 ) -> Result<LmResult, Option<E>> {
     let n = x0.len();

@@ -394,7 +394,7 @@ impl Problem {
                         Some(w) => w,
                         None => {
                             let sd = std_dev(&values);
-                            if !(sd > 0.0) {
+                            if sd.is_nan() || sd <= 0.0 {
                                 return Err(FitError::Signal {
                                     name: name.clone(),
                                     message: format!(

@@ -87,7 +87,7 @@ impl FitParameter {
             return Err(bad(key, "empty key path"));
         }
         if let Bounds::Both(l, h) = bounds
-            && !(l < h)
+            && l.partial_cmp(&h) != Some(std::cmp::Ordering::Less)
         {
             return Err(bad(
                 key,
