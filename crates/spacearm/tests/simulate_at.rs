@@ -12,7 +12,7 @@ output_rate = 50.0
 rates = [2.0, 2.0]
 [[load]]
 start = 0.1
-duration = 0.2
+duration = 0.15
 force = [0.0, 100.0]
 [[capture]]
 time = 0.3
