@@ -61,7 +61,7 @@ impl CliError {
     pub fn interrupted(s: i32) -> CliError {
         CliError {
             kind: Kind::Interrupted(s),
-            error: anyhow::anyhow!("interrupted by {}", crate::interrupt::signal_name(s)),
+            error: anyhow::anyhow!("interrupted by {}", signal_name(s)),
         }
     }
 
@@ -99,5 +99,15 @@ impl<T, E: Into<anyhow::Error>> ResultExt<T> for Result<T, E> {
 
     fn failure(self) -> CliResult<T> {
         self.map_err(CliError::failure)
+    }
+}
+
+/// The name of a signal number, for messages.
+pub fn signal_name(s: i32) -> &'static str {
+    match s {
+        1 => "SIGHUP",
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "a signal",
     }
 }

@@ -24,8 +24,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use spacearm::Model;
+use spacearm::Simulation;
 use spacearm::modes::Mode;
-use spacearm::simulate::Simulation;
 use spacearm_plot::{ColourScale, Event, GridStyle, Marker, Panel, Series};
 use spacearm_signal::{
     Detrend, SpectrogramScaling, SpectrumOptions, StftOptions, Window, amplitude_spectrum,
@@ -320,9 +320,9 @@ pub fn disturbance_figures(dir: &Path, model: &Model) -> Result<Vec<String>> {
     let mut stems = Vec::new();
     for (j, d) in model.base.disturbances.iter().enumerate() {
         let (label, unit) = match d.channel() {
-            spacearm::disturbance::Channel::RotationRate => ("rotation rate δω_z", "rad/s"),
-            spacearm::disturbance::Channel::AccelerationX => ("acceleration δa_x", "m/s²"),
-            spacearm::disturbance::Channel::AccelerationY => ("acceleration δa_y", "m/s²"),
+            spacearm::Channel::RotationRate => ("rotation rate δω_z", "rad/s"),
+            spacearm::Channel::AccelerationX => ("acceleration δa_x", "m/s²"),
+            spacearm::Channel::AccelerationY => ("acceleration δa_y", "m/s²"),
         };
         let x: Vec<f64> = t.iter().map(|&tk| d.sample(tk).value).collect();
         let stem = format!("disturbance{j}");

@@ -22,7 +22,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicI32, AtomicU64, Ordering};
 use std::time::Duration;
 
-use crate::error::{CliError, CliResult};
+use crate::error::{CliError, CliResult, signal_name};
 
 /// How long a command may take to stop after the first signal before it is stopped by force.
 pub const GRACE: Duration = Duration::from_secs(10);
@@ -77,16 +77,6 @@ pub fn or_interrupted(e: CliError) -> CliError {
     }
 }
 
-/// The name of a signal number, for messages.
-pub fn signal_name(s: i32) -> &'static str {
-    match s {
-        1 => "SIGHUP",
-        2 => "SIGINT",
-        15 => "SIGTERM",
-        _ => "a signal",
-    }
-}
-
 fn on_signal(s: i32) {
     let first = SIGNAL
         .compare_exchange(0, s, Ordering::Relaxed, Ordering::Relaxed)
@@ -109,7 +99,7 @@ fn force_exit(s: i32) -> ! {
     for (_, path) in registry.iter() {
         remove_path(path);
     }
-    crate::commands::note(&format!("error: interrupted by {}", signal_name(s)));
+    crate::progress::note(&format!("error: interrupted by {}", signal_name(s)));
     std::process::exit(128 + s);
 }
 
@@ -182,7 +172,7 @@ pub fn phase(name: &'static str) {
         }
         seen.push(name);
     }
-    crate::commands::note(&format!("spacearm: phase {name}"));
+    crate::progress::note(&format!("spacearm: phase {name}"));
     if std::env::var("SPACEARM_TEST_HOLD").is_ok_and(|h| h == name) {
         let start = std::time::Instant::now();
         while requested().is_none() && start.elapsed() < Duration::from_secs(120) {

@@ -18,7 +18,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use spacearm::Model;
-use spacearm::simulate::{Simulation, Trajectory};
+use spacearm::{Simulation, Trajectory};
 
 use crate::error::{CliResult, ResultExt};
 use spacearm_study::summary::{Summary, summarize};
@@ -56,7 +56,7 @@ pub fn write_case(
     write_resolved_scenario(&dir.join(SCENARIO), model, input).failure()?;
     crate::interrupt::check()?;
     if figures && sim.trajectory.len() < MIN_FIGURE_SAMPLES {
-        crate::commands::note(&format!(
+        crate::progress::note(&format!(
             "note: {}: {} output sample{}; figures need at least {MIN_FIGURE_SAMPLES}, so none were drawn (raise output_rate or duration)",
             crate::input::escape(&model.name),
             sim.trajectory.len(),

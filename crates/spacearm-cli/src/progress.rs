@@ -1,7 +1,8 @@
 //! Progress over simulated time, shown only to a person watching.
 //!
 //! A bar is drawn on stderr when stderr is a terminal and `--quiet` is not given; otherwise
-//! nothing is shown and the commands print one final line instead (unless `--quiet`).
+//! nothing is shown and the commands print one final line instead (unless `--quiet`), with
+//! [`note`], which every message to stderr goes through.
 
 use std::io::IsTerminal;
 use std::time::Duration;
@@ -51,4 +52,10 @@ pub fn count_bar(total: u64, quiet: bool, prefix: &str) -> Option<ProgressBar> {
         .with_prefix(prefix.to_string());
     bar.enable_steady_tick(Duration::from_millis(200));
     Some(bar)
+}
+
+/// Write a line to stderr; a closed stderr is not worth failing for.
+pub fn note(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{line}");
 }

@@ -12,7 +12,7 @@ use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use spacearm::simulate::CaptureRecord;
+use spacearm::CaptureRecord;
 use spacearm::{Model, Output, Simulation, SolverStats, Trajectory};
 
 use crate::convert::serialize_to_py;

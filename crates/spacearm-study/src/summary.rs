@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 use spacearm::Model;
-use spacearm::simulate::{CaptureRecord, Simulation, Trajectory};
+use spacearm::{CaptureRecord, Simulation, Trajectory};
 
 pub use crate::SPACEARM_VERSION;
 use crate::StudyError;

@@ -85,3 +85,8 @@ pub(crate) fn positive_count(key: &str, n: u64) -> Result<u64, ModelError> {
         Ok(n)
     }
 }
+
+/// `"a", "b", "c"`: the names of an "expected one of" message.
+pub(crate) fn quoted<const N: usize>(names: [&str; N]) -> String {
+    names.map(|n| format!("\"{n}\"")).join(", ")
+}

@@ -1,6 +1,8 @@
 //! Closed-form equations of motion of the 2R arm (eq. 13 of the paper, rederived).
 //!
-//! An independent second implementation of [`crate::dynamics`] for N = 2, used by the tests.
+//! An independent second implementation of [`crate::dynamics`] for N = 2, compiled for the
+//! tests only: the test below checks the general recursions and the closed-form N = 2 path of
+//! [`crate::forward`] against it.
 //! With ψ₁ = θ₀ + θ₁ the absolute angle of link 1, w₁ = ω + θ̇₁, h = m₂ l₁ c₂ sin θ₂ and
 //! the world accelerations of the base a = (a_x, a_y):
 //!
@@ -80,5 +82,100 @@ pub fn two_link(
         tau_coriolis: [-fixed[0], -fixed[1]],
         tau_base,
         tau_load,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Data, Joint, Model};
+
+    /// A small deterministic generator (xorshift64*).
+    struct Rng(u64);
+    impl Rng {
+        fn range(&mut self, a: f64, b: f64) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            let u = (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+            a + (b - a) * u
+        }
+    }
+
+    fn random_links(r: &mut Rng, n: usize) -> Vec<Link> {
+        (0..n)
+            .map(|_| {
+                let length = r.range(0.05, 0.5);
+                Link {
+                    length,
+                    com: length * r.range(0.1, 0.9),
+                    mass: r.range(0.5, 5.0),
+                    inertia: r.range(0.001, 0.1),
+                }
+            })
+            .collect()
+    }
+
+    fn model_with(links: Vec<Link>) -> Model {
+        let n = links.len();
+        Model::builder(1.0, 1000.0)
+            .arm(&links, &vec![Joint::PAPER; n])
+            .build()
+            .unwrap()
+    }
+
+    #[test]
+    fn general_algorithms_match_the_2r_closed_form() {
+        let mut r = Rng(7);
+        for _ in 0..200 {
+            let links = random_links(&mut r, 2);
+            let model = model_with(links.clone());
+            let mut d = Data::new(&model);
+            let q = [r.range(-3.0, 3.0), r.range(-3.0, 3.0)];
+            let v = [r.range(-3.0, 3.0), r.range(-3.0, 3.0)];
+            d.base = BaseState {
+                angle: r.range(-1.0, 1.0),
+                rate: r.range(-1.0, 1.0),
+                alpha: r.range(-5.0, 5.0),
+                accel_w: [r.range(-10.0, 10.0), r.range(-10.0, 10.0)],
+                velocity_w: [0.0; 2],
+            };
+            d.force_w = [r.range(-100.0, 100.0), r.range(-100.0, 100.0)];
+            d.moment = r.range(-10.0, 10.0);
+            // the general recursions (forward_with_base itself uses the closed form for N = 2)
+            d.q.copy_from_slice(&q);
+            d.v.copy_from_slice(&v);
+            crate::dynamics::forward_general(&model, &mut d).unwrap();
+            let cf = two_link(&[links[0], links[1]], q, v, &d.base, d.force_w, d.moment);
+            // both are exact expressions of O(1)–O(100) magnitude: 1e-12 relative is round-off level
+            let tol = |x: f64| 1e-12 * x.abs().max(1.0);
+            for i in 0..2 {
+                for j in 0..2 {
+                    assert!(
+                        (d.mass_matrix[i * 2 + j] - cf.mass_matrix[i][j]).abs()
+                            < tol(cf.mass_matrix[i][j])
+                    );
+                }
+                assert!((d.tau_coriolis[i] - cf.tau_coriolis[i]).abs() < tol(cf.tau_coriolis[i]));
+                assert!(
+                    (d.tau_base[i] - cf.tau_base[i]).abs() < tol(cf.tau_base[i]),
+                    "{} {}",
+                    d.tau_base[i],
+                    cf.tau_base[i]
+                );
+                assert!((d.tau_load[i] - cf.tau_load[i]).abs() < tol(cf.tau_load[i]));
+            }
+            // and the fast N = 2 path of forward_with_base gives the same accelerations
+            let general = d.a.clone();
+            crate::dynamics::forward_with_base(&model, &mut d).unwrap();
+            for i in 0..2 {
+                assert!(
+                    (d.a[i] - general[i]).abs() < 1e-12 * general[i].abs().max(1.0),
+                    "{:?} vs {general:?}",
+                    d.a
+                );
+                assert!((d.tau_base[i] - cf.tau_base[i]).abs() < tol(cf.tau_base[i]));
+            }
+        }
     }
 }

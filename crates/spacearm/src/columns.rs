@@ -144,6 +144,14 @@ use Group as G;
 use Stage as S;
 
 /// Every output column, in output order.
+///
+/// ```
+/// use spacearm::columns::{COLUMNS, Group};
+///
+/// let energy: Vec<&str> = COLUMNS.iter().filter(|c| c.group == Group::Energy).map(|c| c.name).collect();
+/// assert_eq!(energy[0], "kinetic_energy");
+/// assert_eq!(spacearm::columns::unit_of("tau_spring2"), Some("N·m"));
+/// ```
 pub const COLUMNS: &[Column] = &[
     column("t", "s", G::Time, S::State, "time", |s, _| s.data.t),
     column(

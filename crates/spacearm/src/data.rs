@@ -12,6 +12,26 @@ use crate::model::{Link, Model};
 
 /// Workspace of the forward dynamics: inputs, then the stages' results in the order they are
 /// computed, then private scratch.
+///
+/// ```
+/// use spacearm::{Data, Model, forward};
+///
+/// let model = Model::paper_arm(1.0);
+/// let mut d = Data::new(&model);
+/// // the arm bent at its second joint, swinging, with a 10 N ender force along y
+/// d.q.copy_from_slice(&[0.0, 0.3]);
+/// d.v.copy_from_slice(&[1.0, 0.0]);
+/// d.force_w = [0.0, 10.0];
+/// forward(&model, &mut d)?;
+/// // M θ̈ = the sum of the sources, each kept apart
+/// let n = d.n;
+/// for i in 0..n {
+///     let m_a: f64 = (0..n).map(|j| d.mass_matrix[i * n + j] * d.a[j]).sum();
+///     let sources = d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] + d.tau_coriolis[i] + d.tau_base[i];
+///     assert!((m_a - sources).abs() < 1e-12 * sources.abs().max(1.0));
+/// }
+/// # Ok::<(), spacearm::SimError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Data {
     /// N, the number of links (and joints).

@@ -33,16 +33,25 @@
 //!
 //! On request: [`rnea`] (inverse dynamics of `a` → `tau_inverse`), [`ender_motion`]
 //! (`ender_vel_b, ender_acc_b`), [`kinematics_base`] (the base-frame part of stage 2 alone).
-//! For N = 2, [`forward`] computes stages 3–6 in closed form ([`crate::closed_form`] has the
-//! equations) and writes the same fields except `mass_chol`.
+//! For N = 2, [`forward`] computes stages 3–6 in closed form (the crate's test-only
+//! `closed_form.rs` has the equations and checks them against the recursions) and writes the
+//! same fields except `mass_chol`.
+//!
+//! Also here, on the same workspace: the ender Jacobian and those of points on the last link
+//! ([`ender_jacobian_world`], [`point_jacobian_world`]), merging a captured target into the last
+//! link ([`attach`]) and the impulse of a plastic capture ([`plastic_capture`]).
 
 use crate::data::Data;
 use crate::error::SimError;
 use crate::model::Model;
 use crate::{linalg, spring};
 
+pub use crate::capture::{CaptureImpulse, attach, plastic_capture};
 pub use crate::inertia::mass_matrix;
-pub use crate::kinematics::{ender_motion, kinematics, kinematics_base};
+pub use crate::kinematics::{
+    ender_jacobian_world, ender_motion, kinematics, kinematics_base, point_jacobian_world,
+    point_on_last_link_w,
+};
 
 /// One planar recursive Newton–Euler pass over the links `d.bodies` with the kinematics of `d`
 /// (stage 2), written to the scratch `d.rnea_tau`: the joint torques that produce joint
@@ -219,8 +228,8 @@ pub fn forward_general(model: &Model, d: &mut Data) -> Result<(), SimError> {
     acceleration(model, d)
 }
 
-/// Stages 2–6 for N = 2, stages 3, 4 and 6 in closed form (see [`crate::closed_form`] for the
-/// equations). Writes the same fields of `d` as [`forward_general`], except `mass_chol`.
+/// Stages 2–6 for N = 2, stages 3, 4 and 6 in closed form (see the test-only `closed_form.rs`
+/// for the equations). Writes the same fields of `d` as [`forward_general`], except `mass_chol`.
 #[inline]
 fn forward_two_link(model: &Model, d: &mut Data) -> Result<(), SimError> {
     // 2. kinematics (general: it also fills the positions used by loads and captures)

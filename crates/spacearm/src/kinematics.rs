@@ -70,6 +70,14 @@ pub fn kinematics_base(model: &Model, d: &mut Data) {
     d.ender_b = ob;
 }
 
+impl Model {
+    /// The ender position in the base frame at the rest angles, p_E(θ_rest) (m): the origin of
+    /// the output's `ender_dx`, `ender_dy`.
+    pub fn rest_ender_position(&self) -> [f64; 2] {
+        rest_ender_base(&self.links, &self.joints)
+    }
+}
+
 /// The ender position in the base frame at the rest angles θ_rest, p_E,rest = Σ lᵢ e(σ_rest,i)
 /// (m): the origin of the output's ender displacement. With every rest angle zero it is
 /// (Σ lᵢ, 0) exactly, the straight pose.

@@ -8,9 +8,51 @@
 //! M(θ) θ̈ = τ_spring + τ_friction + τ_load + τ_coriolis + τ_base
 //! ```
 //!
-//! The flow: a scenario file is parsed into a [`scenario::Scenario`], validated into a [`Model`]
-//! (static parameters), and [`simulate`]d with a [`Data`] workspace that holds every
-//! intermediate result of [`forward`].
+//! A scenario (a TOML file, `docs/scenario.md`) is read and validated into a [`Model`] (static
+//! parameters; [`load`], [`load_str`], or [`Model::builder`] from Rust values), and
+//! [`simulate`]d into a [`Simulation`]: a [`Trajectory`] of output columns
+//! ([`columns::COLUMNS`] lists them with their units), solver statistics and capture records.
+//! One evaluation of the equations of motion is [`forward`] on a [`Data`] workspace, which holds
+//! the state and every intermediate result; the stages it runs are in [`dynamics`].
+//!
+//! ```
+//! let model = spacearm::load_str(
+//!     r#"
+//!     duration = 0.5          # s
+//!     output_rate = 200.0     # Hz
+//!     [[load]]                # a 100 N pulse on the ender, along y, for 0.2 s
+//!     start = 0.0
+//!     duration = 0.2
+//!     force = [0.0, 100.0]
+//!     "#,
+//!     "pulse.toml",
+//! )?;
+//! let sim = spacearm::simulate(&model)?;
+//! let dy = sim.trajectory.column("ender_dy").expect("a column of the full output");
+//! assert_eq!(dy.len(), 101);
+//! // the pulse pushes the ender up (+y) while it acts (samples at 5 ms: 0.1 s is sample 20)
+//! assert!(dy[20] > 0.0);
+//! // and the joints' springs keep it a few centimetres from where it started (the arm: 0.3 m)
+//! let peak = dy.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+//! assert!(peak > 0.01 && peak < 0.1, "{peak}");
+//! // the energy balance closes to integration error
+//! let residual = sim.trajectory.column("energy_residual").unwrap();
+//! assert!(residual.iter().all(|r| r.abs() < 1e-6));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! ## Public modules
+//!
+//! | module | what |
+//! |---|---|
+//! | [`dynamics`] | the stages of [`forward`] (`(&Model, &mut Data)` each), inverse dynamics, Jacobians, the plastic-capture impulse |
+//! | [`columns`] | the table of output columns and [`columns::Selection`] |
+//! | [`energy`] | T_rel, V and the energy balance |
+//! | [`scenario`] | the file format's types ([`scenario::Scenario`]), [`scenario::parse`] |
+//! | [`key_path`] | setting one value of a resolved scenario by its key path (sweeps) |
+//! | [`disturbance`] | random base disturbances: the synthesis, its limits |
+//! | [`modes`], [`linearize`], [`describing`] | modal analysis, the linear model about rest, describing functions of friction |
+//! | [`dop853`] | spacearm's DOP853 integrator, usable on its own ([`state::StateVec`] states) |
 //!
 //! ## Conventions
 //! - SI units everywhere; angles in rad.
@@ -24,43 +66,45 @@
 /// The version of this library.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
-pub mod base;
-pub mod capture;
+mod base;
+mod capture;
 mod checks;
-pub mod closed_form;
+#[cfg(test)]
+mod closed_form;
 pub mod columns;
-pub mod data;
+mod data;
 pub mod describing;
 pub mod disturbance;
 pub mod dop853;
 pub mod dynamics;
 pub mod energy;
-pub mod error;
-pub mod friction;
-pub mod inertia;
+mod error;
+mod friction;
+mod inertia;
 pub mod key_path;
-pub mod kinematics;
-pub mod linalg;
+mod kinematics;
+mod linalg;
 pub mod linearize;
-pub mod loads;
-pub mod model;
+mod loads;
+mod model;
 pub mod modes;
 pub mod scenario;
-pub mod simulate;
-pub mod spring;
+mod simulate;
+mod spring;
 pub mod state;
 mod validation;
 
 pub use base::{BaseMotion, BaseRotation, BaseState};
 pub use data::Data;
-pub use disturbance::{Disturbance, DisturbanceSample};
+pub use disturbance::{Channel, Disturbance, DisturbanceSample, Spectrum, SpectrumKind};
 pub use dynamics::forward;
 pub use error::{ModelError, ModelErrorKind, SimError};
 pub use friction::{Coefficient, Friction, FrictionLaw};
 pub use loads::LoadPulse;
 pub use model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
+pub use scenario::{ModelBuilder, ScenarioError, load, load_bytes, load_str};
 pub use simulate::{
-    Output, SimOptions, Simulation, SolverStats, Trajectory, simulate, simulate_at, simulate_with,
-    simulate_with_progress,
+    CaptureRecord, Output, SimOptions, Simulation, SolverStats, Trajectory, simulate, simulate_at,
+    simulate_with, simulate_with_progress,
 };
 pub use validation::{MAX_LINKS, MAX_OUTPUT_BYTES, MAX_SAMPLES};

@@ -34,8 +34,15 @@ impl LoadPulse {
     }
 }
 
+impl LoadPulse {
+    /// The total ender load of all `pulses` active at `t`: (F world frame in N, M_z in N·m).
+    pub fn total(pulses: &[LoadPulse], t: f64) -> ([f64; 2], f64) {
+        total_load(pulses, t)
+    }
+}
+
 /// The total ender load of all pulses active at `t`: (F world frame in N, M_z in N·m).
-pub fn total_load(pulses: &[LoadPulse], t: f64) -> ([f64; 2], f64) {
+pub(crate) fn total_load(pulses: &[LoadPulse], t: f64) -> ([f64; 2], f64) {
     let mut f = [0.0; 2];
     let mut m = 0.0;
     for p in pulses.iter().filter(|p| p.is_active(t)) {

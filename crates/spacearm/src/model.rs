@@ -1,7 +1,9 @@
 //! The validated, static description of a simulation: [`Model`].
 //!
-//! A `Model` is built once from a parsed [`crate::scenario::Scenario`] by [`Model::new`], which
-//! checks every parameter; after that, no step of a simulation can fail because of a bad
+//! A `Model` is built once — from a scenario file ([`crate::load`], [`crate::load_str`]), a
+//! parsed [`crate::scenario::Scenario`] ([`Model::new`]) or Rust values ([`Model::builder`]) —
+//! and every parameter is checked ([`Model::validate`], which [`crate::simulate`] runs again
+//! before it integrates); after that, no step of a simulation can fail because of a bad
 //! parameter. State and intermediate results live in [`crate::Data`].
 
 use crate::base::BaseMotion;
@@ -156,6 +158,20 @@ impl Default for Analysis {
 }
 
 /// The static, validated description of one simulation.
+///
+/// Its fields are public to read (like MuJoCo's `mjModel`); to change one, build a variant
+/// ([`Model::to_builder`]) so that it is validated and the defaults that follow it follow it.
+///
+/// ```
+/// use spacearm::Model;
+///
+/// let m = spacearm::load_str("duration = 1.0\noutput_rate = 100.0\n", "case.toml")?;
+/// assert_eq!((m.name.as_str(), m.n(), m.sample_count()), ("case", 2, 101));
+/// assert_eq!(m.links[0], spacearm::Link::PAPER);
+/// let stiffer = m.to_builder().arm(&m.links, &[spacearm::Joint { stiffness: 500.0, ..spacearm::Joint::PAPER }; 2]).build()?;
+/// assert_eq!(stiffer.joints[1].stiffness, 500.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     /// Case name (for output only).
@@ -204,31 +220,15 @@ impl Model {
             .collect()
     }
 
-    /// The paper's arm (Table 1, §3.1) at rest, with no base motion and no loads.
+    /// The paper's arm (Table 1, §3.1) at rest, with no base motion and no loads, output at
+    /// 1 kHz, the default solver: [`Model::builder`] with nothing else set.
+    ///
+    /// # Panics
+    /// If `duration` is not a positive number of seconds.
     pub fn paper_arm(duration: f64) -> Model {
-        Model {
-            name: "paper-arm".into(),
-            links: vec![Link::PAPER; 2],
-            joints: vec![Joint::PAPER; 2],
-            base: BaseMotion::at_rest(),
-            loads: vec![],
-            captures: vec![],
-            initial_angles: vec![0.0; 2],
-            initial_rates: vec![0.0; 2],
-            duration,
-            output_rate: 1000.0,
-            solver: Solver {
-                method: Method::Dop853,
-                rtol: 1e-9,
-                atol: 1e-12,
-                step: duration,
-                max_steps: 1_000_000,
-                step_is_default: true,
-            },
-            analysis: Analysis {
-                tail: Analysis::default().tail.min(duration),
-                ..Analysis::default()
-            },
-        }
+        Model::builder(duration, 1000.0)
+            .name("paper-arm")
+            .build()
+            .expect("the paper's arm is valid for a positive duration")
     }
 }

@@ -54,20 +54,21 @@ fn allocations(model: &Model, output: Output) -> (usize, usize) {
 #[test]
 fn allocations_do_not_grow_with_steps_or_samples() {
     let case = |duration: f64| {
-        let mut m = Model::paper_arm(duration);
-        m.initial_rates = vec![2.0, 2.0];
-        m.base.rotation = Some(spacearm::BaseRotation {
-            rate_amplitude: 0.5,
-            frequency: 1.0,
-            phase: 0.0,
-        });
-        m.loads = vec![LoadPulse {
-            start: 0.0,
-            duration: 0.2,
-            force: [0.0, 100.0],
-            moment: 0.0,
-        }];
-        m
+        Model::builder(duration, 1000.0)
+            .initial_rates(&[2.0, 2.0])
+            .rotation(spacearm::BaseRotation {
+                rate_amplitude: 0.5,
+                frequency: 1.0,
+                phase: 0.0,
+            })
+            .load(LoadPulse {
+                start: 0.0,
+                duration: 0.2,
+                force: [0.0, 100.0],
+                moment: 0.0,
+            })
+            .build()
+            .unwrap()
     };
     for output in [Output::Ender, Output::Full] {
         let (short, steps_short) = allocations(&case(2.0), output);

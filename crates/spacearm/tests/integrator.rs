@@ -157,23 +157,19 @@ fn dense_output_of_the_peer_problem_matches_a_tighter_run() {
     // The peer problem (the paper's arm, free vibration from θ̇ = (2, 2) rad/s, viscous joints):
     // ender samples at 1 kHz at rtol 1e-12 against rtol 1e-14 (atol = 1e-3 rtol). Measured:
     // 1.3e-14 m over 654 steps; the crate's DOP853 was off by 3.5e-10 m.
-    let mut m = Model::paper_arm(6.0);
-    m.initial_rates = vec![2.0, 2.0];
-    m.joints = vec![
-        Joint {
-            friction: Friction::ViscousCoulomb {
-                viscous: 1.9,
-                coulomb: 0.0,
-                smoothing: 1e-3,
-            },
-            ..Joint::PAPER
-        };
-        2
-    ];
+    let viscous = Joint {
+        friction: Friction::ViscousCoulomb {
+            viscous: 1.9,
+            coulomb: 0.0,
+            smoothing: 1e-3,
+        },
+        ..Joint::PAPER
+    };
+    let m = Model::builder(6.0, 1000.0)
+        .arm(&[spacearm::Link::PAPER; 2], &[viscous; 2])
+        .initial_rates(&[2.0, 2.0]);
     let run = |rtol: f64| {
-        let mut m = m.clone();
-        m.solver.rtol = rtol;
-        m.solver.atol = rtol * 1e-3;
+        let m = m.clone().tolerances(rtol, rtol * 1e-3).build().unwrap();
         let options = SimOptions {
             output: Output::Ender,
         };
@@ -239,9 +235,11 @@ fn fixed_steps_converge_at_order_8() {
 #[test]
 fn integrator_failures_are_sim_errors() {
     // a step limit far below what the run needs
-    let mut m = Model::paper_arm(2.0);
-    m.initial_rates = vec![2.0, 2.0];
-    m.solver.max_steps = 10;
+    let m = Model::builder(2.0, 1000.0)
+        .initial_rates(&[2.0, 2.0])
+        .max_steps(10)
+        .build()
+        .unwrap();
     match spacearm::simulate(&m) {
         Err(SimError::TooManySteps {
             max_steps, time, ..

@@ -2,11 +2,10 @@
 //! symmetry and definiteness, energy balance, momentum balance at impact, convergence order.
 
 use proptest::prelude::*;
-use spacearm::closed_form::two_link;
 use spacearm::dynamics::{forward_with_base, rnea};
 use spacearm::{
     BaseMotion, BaseRotation, BaseState, Capture, Data, Friction, Joint, Link, LoadPulse, Method,
-    Model, capture, kinematics, scenario, simulate,
+    Model, dynamics, scenario, simulate,
 };
 
 /// A small deterministic generator (xorshift64*), so the tests need no RNG crate.
@@ -39,67 +38,10 @@ fn random_links(r: &mut Rng, n: usize) -> Vec<Link> {
 
 fn model_with(links: Vec<Link>) -> Model {
     let n = links.len();
-    let mut m = Model::paper_arm(1.0);
-    m.links = links;
-    m.joints = vec![Joint::PAPER; n];
-    m.initial_angles = vec![0.0; n];
-    m.initial_rates = vec![0.0; n];
-    m
-}
-
-#[test]
-fn general_algorithms_match_the_2r_closed_form() {
-    let mut r = Rng(7);
-    for _ in 0..200 {
-        let links = random_links(&mut r, 2);
-        let model = model_with(links.clone());
-        let mut d = Data::new(&model);
-        let q = [r.range(-3.0, 3.0), r.range(-3.0, 3.0)];
-        let v = [r.range(-3.0, 3.0), r.range(-3.0, 3.0)];
-        d.base = BaseState {
-            angle: r.range(-1.0, 1.0),
-            rate: r.range(-1.0, 1.0),
-            alpha: r.range(-5.0, 5.0),
-            accel_w: [r.range(-10.0, 10.0), r.range(-10.0, 10.0)],
-            velocity_w: [0.0; 2],
-        };
-        d.force_w = [r.range(-100.0, 100.0), r.range(-100.0, 100.0)];
-        d.moment = r.range(-10.0, 10.0);
-        // the general recursions (forward_with_base itself uses the closed form for N = 2)
-        d.q.copy_from_slice(&q);
-        d.v.copy_from_slice(&v);
-        spacearm::dynamics::forward_general(&model, &mut d).unwrap();
-        let cf = two_link(&[links[0], links[1]], q, v, &d.base, d.force_w, d.moment);
-        // both are exact expressions of O(1)–O(100) magnitude: 1e-12 relative is round-off level
-        let tol = |x: f64| 1e-12 * x.abs().max(1.0);
-        for i in 0..2 {
-            for j in 0..2 {
-                assert!(
-                    (d.mass_matrix[i * 2 + j] - cf.mass_matrix[i][j]).abs()
-                        < tol(cf.mass_matrix[i][j])
-                );
-            }
-            assert!((d.tau_coriolis[i] - cf.tau_coriolis[i]).abs() < tol(cf.tau_coriolis[i]));
-            assert!(
-                (d.tau_base[i] - cf.tau_base[i]).abs() < tol(cf.tau_base[i]),
-                "{} {}",
-                d.tau_base[i],
-                cf.tau_base[i]
-            );
-            assert!((d.tau_load[i] - cf.tau_load[i]).abs() < tol(cf.tau_load[i]));
-        }
-        // and the fast N = 2 path of forward_with_base gives the same accelerations
-        let general = d.a.clone();
-        forward_with_base(&model, &mut d).unwrap();
-        for i in 0..2 {
-            assert!(
-                (d.a[i] - general[i]).abs() < 1e-12 * general[i].abs().max(1.0),
-                "{:?} vs {general:?}",
-                d.a
-            );
-            assert!((d.tau_base[i] - cf.tau_base[i]).abs() < tol(cf.tau_base[i]));
-        }
-    }
+    Model::builder(1.0, 1000.0)
+        .arm(&links, &vec![Joint::PAPER; n])
+        .build()
+        .unwrap()
 }
 
 #[test]
@@ -209,55 +151,59 @@ proptest! {
 
 /// A demanding case: base translation and rotation, two pulses (one with a moment), a capture.
 fn everything_model(method: Method) -> Model {
-    let mut m = Model::paper_arm(2.0);
-    m.base = BaseMotion {
-        velocity: [0.3, -0.1],
-        acceleration: [2.0, -3.0],
-        rotation: Some(BaseRotation {
-            rate_amplitude: 0.5,
-            frequency: 1.0,
-            phase: 0.3,
-        }),
-        disturbances: vec![],
-    };
-    m.loads = vec![
-        LoadPulse {
+    everything(method).build().unwrap()
+}
+
+/// [`everything_model`]'s builder, to vary it.
+fn everything(method: Method) -> spacearm::ModelBuilder {
+    Model::builder(2.0, 1000.0)
+        .base(&BaseMotion {
+            velocity: [0.3, -0.1],
+            acceleration: [2.0, -3.0],
+            rotation: Some(BaseRotation {
+                rate_amplitude: 0.5,
+                frequency: 1.0,
+                phase: 0.3,
+            }),
+            disturbances: vec![],
+        })
+        .load(LoadPulse {
             start: 0.0,
             duration: 0.2,
             force: [0.0, 100.0],
             moment: 0.0,
-        },
-        LoadPulse {
+        })
+        .load(LoadPulse {
             start: 0.55,
             duration: 0.3,
             force: [-20.0, 10.0],
             moment: 1.5,
-        },
-    ];
-    m.captures = vec![Capture {
-        time: 0.2,
-        mass: 1.0,
-        inertia: 0.002,
-        offset: 0.03,
-        velocity: None,
-        angular_velocity: 0.0,
-    }];
-    m.initial_rates = vec![1.0, -0.5];
-    m.solver.method = method;
-    m
+        })
+        .capture(Capture {
+            time: 0.2,
+            mass: 1.0,
+            inertia: 0.002,
+            offset: 0.03,
+            velocity: None,
+            angular_velocity: 0.0,
+        })
+        .initial_rates(&[1.0, -0.5])
+        .method(method)
 }
 
 #[test]
 fn energy_balance_holds_over_a_whole_run() {
     // Δ(T_rel + V) = W_load + W_base − D_friction + ΔT_capture, sample by sample
-    let mut m = everything_model(Method::Dop853);
+    let m = everything_model(Method::Dop853);
     let loose = {
         let s = simulate(&m).unwrap();
         let r = s.trajectory.column("energy_residual").unwrap().to_vec();
         r.iter().fold(0.0f64, |a, x| a.max(x.abs()))
     };
-    m.solver.rtol = 1e-12;
-    m.solver.atol = 1e-14;
+    let m = everything(Method::Dop853)
+        .tolerances(1e-12, 1e-14)
+        .build()
+        .unwrap();
     let sim = simulate(&m).unwrap();
     let tr = &sim.trajectory;
     let res = tr.column("energy_residual").unwrap();
@@ -300,17 +246,16 @@ fn energy_balance_holds_over_a_whole_run() {
 
 #[test]
 fn energy_is_conserved_without_friction_or_forcing() {
-    let mut m = Model::paper_arm(3.0);
-    m.joints = vec![
-        Joint {
-            friction: Friction::None,
-            ..Joint::PAPER
-        };
-        2
-    ];
-    m.initial_rates = vec![2.0, 2.0];
-    m.solver.rtol = 1e-12;
-    m.solver.atol = 1e-14;
+    let frictionless = Joint {
+        friction: Friction::None,
+        ..Joint::PAPER
+    };
+    let m = Model::builder(3.0, 1000.0)
+        .arm(&[Link::PAPER; 2], &[frictionless; 2])
+        .initial_rates(&[2.0, 2.0])
+        .tolerances(1e-12, 1e-14)
+        .build()
+        .unwrap();
     let sim = simulate(&m).unwrap();
     let res = sim.trajectory.column("energy_residual").unwrap();
     let e0 = sim.trajectory.column("kinetic_energy").unwrap()[0];
@@ -355,11 +300,11 @@ fn plastic_capture_balances_the_impulse() {
             velocity: Some([0.7, -1.1]),
             angular_velocity: 0.9,
         };
-        let out = capture::plastic_capture(&d, &target);
+        let out = dynamics::plastic_capture(&d, &target);
         let xt = links[n - 1].length + target.offset;
-        let pt = kinematics::point_on_last_link_w(&d, xt);
+        let pt = dynamics::point_on_last_link_w(&d, xt);
         let mut jt = vec![0.0; 2 * n];
-        kinematics::point_jacobian_world(&d, pt, &mut jt);
+        dynamics::point_jacobian_world(&d, pt, &mut jt);
         let wlink_after = d.base.rate + out.rates_after.iter().sum::<f64>();
         let dl = target.inertia * (wlink_after - target.angular_velocity);
         for i in 0..n {
@@ -388,9 +333,9 @@ fn a_target_moving_with_the_ender_gives_no_rate_jump() {
         velocity_w: [3.0, 1.0],
     };
     forward_with_base(&model, &mut d).unwrap();
-    let pt = kinematics::point_on_last_link_w(&d, 0.15);
+    let pt = dynamics::point_on_last_link_w(&d, 0.15);
     let mut jt = vec![0.0; 4];
-    kinematics::point_jacobian_world(&d, pt, &mut jt);
+    dynamics::point_jacobian_world(&d, pt, &mut jt);
     let w = d.base.rate;
     let vel = [
         3.0 - w * pt[1] + jt[0] * v[0] + jt[1] * v[1],
@@ -404,7 +349,7 @@ fn a_target_moving_with_the_ender_gives_no_rate_jump() {
         velocity: Some(vel),
         angular_velocity: w + v[0] + v[1],
     };
-    let out = capture::plastic_capture(&d, &target);
+    let out = dynamics::plastic_capture(&d, &target);
     for i in 0..2 {
         assert!((out.rates_after[i] - v[i]).abs() < 1e-12);
     }
@@ -414,27 +359,26 @@ fn a_target_moving_with_the_ender_gives_no_rate_jump() {
 fn pieces_restart_exactly_at_events() {
     // One run with a pulse on [0, 0.2) equals two runs glued at 0.2 s: the integrator never
     // steps across the pulse's end.
-    let mut whole = Model::paper_arm(0.5);
-    whole.loads = vec![LoadPulse {
+    let whole = Model::builder(0.5, 1000.0).load(LoadPulse {
         start: 0.0,
         duration: 0.2,
         force: [0.0, 100.0],
         moment: 0.0,
-    }];
-    let a = simulate(&whole).unwrap();
-    let mut first = whole.clone();
-    first.duration = 0.2;
-    first.analysis.tail = 0.2;
-    let b = simulate(&first).unwrap();
+    });
+    let a = simulate(&whole.build().unwrap()).unwrap();
+    let b = simulate(&whole.clone().duration(0.2).build().unwrap()).unwrap();
     let tb = &b.trajectory;
     let last = tb.len() - 1;
-    let mut second = Model::paper_arm(0.3);
-    second.initial_angles = (1..=2)
-        .map(|i| tb.column(&format!("theta{i}")).unwrap()[last])
-        .collect();
-    second.initial_rates = (1..=2)
-        .map(|i| tb.column(&format!("theta{i}_dot")).unwrap()[last])
-        .collect();
+    let end = |name: &str| -> Vec<f64> {
+        (1..=2)
+            .map(|i| tb.column(&format!("theta{i}{name}")).unwrap()[last])
+            .collect()
+    };
+    let second = Model::builder(0.3, 1000.0)
+        .initial_angles(&end(""))
+        .initial_rates(&end("_dot"))
+        .build()
+        .unwrap();
     let c = simulate(&second).unwrap();
     let (ya, yc) = (
         a.trajectory.column("ender_dy").unwrap(),
@@ -466,25 +410,21 @@ fn ender_error(m: &Model, reference: &[f64]) -> f64 {
 #[test]
 fn rk4_converges_at_fourth_order() {
     // smooth case: free vibration on a rotating base, no events
-    let mut m = Model::paper_arm(1.0);
-    m.output_rate = 100.0;
-    m.initial_rates = vec![2.0, 2.0];
-    m.base.rotation = Some(BaseRotation {
-        rate_amplitude: 0.5,
-        frequency: 1.0,
-        phase: 0.0,
-    });
-    let mut reference = m.clone();
-    reference.solver.rtol = 1e-13;
-    reference.solver.atol = 1e-15;
+    let m = Model::builder(1.0, 100.0)
+        .initial_rates(&[2.0, 2.0])
+        .rotation(BaseRotation {
+            rate_amplitude: 0.5,
+            frequency: 1.0,
+            phase: 0.0,
+        });
+    let reference = m.clone().tolerances(1e-13, 1e-15).build().unwrap();
     let r = simulate(&reference).unwrap();
     let yref = r.trajectory.column("ender_dy").unwrap().to_vec();
-    m.solver.method = Method::Rk4;
     let errs: Vec<f64> = [4e-3, 2e-3, 1e-3]
         .iter()
         .map(|&h| {
-            m.solver.step = h;
-            ender_error(&m, &yref)
+            let rk4 = m.clone().method(Method::Rk4).step(h).build().unwrap();
+            ender_error(&rk4, &yref)
         })
         .collect();
     // samples fall on step boundaries (10 ms is a multiple of h), so no interpolation error
@@ -500,18 +440,16 @@ fn rk4_converges_at_fourth_order() {
 #[test]
 fn adaptive_methods_meet_their_tolerance() {
     // error falls with the tolerance, and DOP853 at rtol 1e-9 is within 1e-10 m of the reference
-    let mut m = Model::paper_arm(2.0);
-    m.initial_rates = vec![2.0, 2.0];
-    m.base.acceleration = [5.0, -5.0];
-    m.loads = vec![LoadPulse {
-        start: 0.0,
-        duration: 0.2,
-        force: [0.0, 100.0],
-        moment: 0.0,
-    }];
-    let mut reference = m.clone();
-    reference.solver.rtol = 1e-13;
-    reference.solver.atol = 1e-15;
+    let m = Model::builder(2.0, 1000.0)
+        .initial_rates(&[2.0, 2.0])
+        .acceleration([5.0, -5.0])
+        .load(LoadPulse {
+            start: 0.0,
+            duration: 0.2,
+            force: [0.0, 100.0],
+            moment: 0.0,
+        });
+    let reference = m.clone().tolerances(1e-13, 1e-15).build().unwrap();
     let yref = simulate(&reference)
         .unwrap()
         .trajectory
@@ -521,10 +459,8 @@ fn adaptive_methods_meet_their_tolerance() {
     for method in [Method::Dop853, Method::Dopri5] {
         let mut prev = f64::INFINITY;
         for rtol in [1e-6, 1e-8, 1e-10] {
-            m.solver.method = method;
-            m.solver.rtol = rtol;
-            m.solver.atol = rtol * 1e-3;
-            let e = ender_error(&m, &yref);
+            let at = m.clone().method(method).tolerances(rtol, rtol * 1e-3);
+            let e = ender_error(&at.build().unwrap(), &yref);
             assert!(
                 e < prev,
                 "{method:?}: error {e:e} at rtol {rtol:e} not below {prev:e}"
@@ -532,9 +468,7 @@ fn adaptive_methods_meet_their_tolerance() {
             prev = e;
         }
     }
-    m.solver.method = Method::Dop853;
-    m.solver.rtol = 1e-9;
-    m.solver.atol = 1e-12;
+    let m = m.method(Method::Dop853).build().unwrap();
     let e = ender_error(&m, &yref);
     // global error: the default tolerances (rtol 1e-9) keep the ender within 1e-10 m over 2 s
     // (measured 8.6e-12 m, dense output included; the crate's DOP853 gave 8.9e-9 m)
@@ -630,12 +564,14 @@ fn missing_keys_are_located() {
 
 #[test]
 fn a_run_can_be_cancelled_from_the_progress_callback() {
-    let mut m = Model::paper_arm(8.0);
-    m.base.rotation = Some(BaseRotation {
-        rate_amplitude: 0.5,
-        frequency: 1.0,
-        phase: 0.0,
-    });
+    let m = Model::builder(8.0, 1000.0)
+        .rotation(BaseRotation {
+            rate_amplitude: 0.5,
+            frequency: 1.0,
+            phase: 0.0,
+        })
+        .build()
+        .unwrap();
     let mut calls = 0;
     let r = spacearm::simulate_with_progress(&m, &mut |t| {
         calls += 1;
@@ -657,13 +593,12 @@ fn the_lean_output_agrees_with_the_full_one() {
     // compared with a reference at rtol 1e-14: their own error at rtol 1e-12 is at most 5.2e-13
     // rad (θ2, full; 1.3e-14 m for the ender), so 5e-12 leaves ~10× (with the crate's DOP853,
     // whose dense output was wrong, it was ≈ 1e-9 rad).
-    let mut m = everything_model(Method::Dop853);
-    let mut reference = m.clone();
-    reference.solver.rtol = 1e-14;
-    reference.solver.atol = 1e-16;
-    let r = simulate(&reference).unwrap();
-    m.solver.rtol = 1e-12;
-    m.solver.atol = 1e-14;
+    let reference = everything(Method::Dop853).tolerances(1e-14, 1e-16);
+    let r = simulate(&reference.build().unwrap()).unwrap();
+    let m = everything(Method::Dop853)
+        .tolerances(1e-12, 1e-14)
+        .build()
+        .unwrap();
     let full = simulate(&m).unwrap();
     let lean = spacearm::simulate_with(
         &m,
@@ -675,7 +610,7 @@ fn the_lean_output_agrees_with_the_full_one() {
     .unwrap();
     assert_eq!(
         lean.trajectory.names,
-        spacearm::simulate::ender_column_names(2)
+        spacearm::Output::Ender.selection(2).names()
     );
     for c in ["theta1", "theta2", "ender_dx", "ender_dy"] {
         let want = r.trajectory.column(c).unwrap();
@@ -694,15 +629,125 @@ fn the_lean_output_agrees_with_the_full_one() {
 #[test]
 fn rk4_is_not_limited_to_ten_thousand_steps() {
     // regression: the integrator's default limit of 10 000 steps per piece used to apply to RK4
-    let mut m = Model::paper_arm(6.0);
-    m.output_rate = 10.0;
-    m.initial_rates = vec![2.0, 2.0];
-    m.solver.method = Method::Rk4;
-    m.solver.step = 2.5e-4; // 24 000 steps
+    let m = Model::builder(6.0, 10.0)
+        .initial_rates(&[2.0, 2.0])
+        .method(Method::Rk4)
+        .step(2.5e-4) // 24 000 steps
+        .build()
+        .unwrap();
     let s = simulate(&m).unwrap();
     assert!(
         s.stats.accepted_steps >= 24_000,
         "{}",
         s.stats.accepted_steps
     );
+}
+
+/// A random state of an arm of `n` links: angles, rates, a moving base and an ender load.
+fn random_state(r: &mut Rng, model: &Model) -> Data {
+    let mut d = Data::new(model);
+    for i in 0..model.n() {
+        d.q[i] = r.range(-2.0, 2.0);
+        d.v[i] = r.range(-3.0, 3.0);
+    }
+    d.base = BaseState {
+        angle: r.range(-1.0, 1.0),
+        rate: r.range(-1.0, 1.0),
+        alpha: r.range(-5.0, 5.0),
+        accel_w: [r.range(-10.0, 10.0), r.range(-10.0, 10.0)],
+        velocity_w: [0.0; 2],
+    };
+    d.force_w = [r.range(-50.0, 50.0), r.range(-50.0, 50.0)];
+    d.moment = r.range(-5.0, 5.0);
+    d
+}
+
+/// θ̇ᵀ Ṁ θ̇ at the state of `d`, Ṁ = dM/dt along θ̇ by a central difference of step `h` (s).
+fn v_mdot_v(model: &Model, d: &Data, h: f64) -> f64 {
+    let n = d.n;
+    let mass_at = |sign: f64| {
+        let mut e = d.clone();
+        for i in 0..n {
+            e.q[i] = d.q[i] + sign * h * d.v[i];
+        }
+        dynamics::kinematics(model, &mut e);
+        dynamics::mass_matrix(model, &mut e);
+        e.mass_matrix
+    };
+    let (plus, minus) = (mass_at(1.0), mass_at(-1.0));
+    let mut s = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            s += d.v[i] * (plus[i * n + j] - minus[i * n + j]) / (2.0 * h) * d.v[j];
+        }
+    }
+    s
+}
+
+#[test]
+fn mdot_minus_twice_the_coriolis_matrix_is_skew_symmetric() {
+    // θ̇ᵀ(Ṁ − 2C)θ̇ = 0 with C θ̇ = h = −τ_coriolis (RigidBodyDynamics.jl's single-state check),
+    // for the general recursions (N ≠ 2) and the closed form (N = 2), at random states
+    let mut r = Rng(21);
+    for n in 1..=6 {
+        for _ in 0..20 {
+            let model = model_with(random_links(&mut r, n));
+            let mut d = random_state(&mut r, &model);
+            forward_with_base(&model, &mut d).unwrap();
+            let vmv = v_mdot_v(&model, &d, 1e-5);
+            let vcv: f64 = (0..n).map(|i| -d.v[i] * d.tau_coriolis[i]).sum();
+            // the central difference errs by O(h²)·|d³M/dt³| and ε·|M|/h in rounding; measured:
+            // at most 1.8e-9 of the terms' size over these 120 states, so 2e-8 is 10×
+            let scale = vmv.abs().max(2.0 * vcv.abs()).max(1e-3);
+            approx::assert_abs_diff_eq!(vmv, 2.0 * vcv, epsilon = 2e-8 * scale);
+        }
+    }
+}
+
+#[test]
+fn power_balance_holds_at_random_states() {
+    // d/dt(T_rel + V) = θ̇ᵀ(τ_load + τ_base + τ_friction) along the motion (θ̇, θ̈) of forward,
+    // with the derivative taken by central differences of the energy functions
+    let mut r = Rng(22);
+    for n in 1..=6 {
+        for _ in 0..20 {
+            let links = random_links(&mut r, n);
+            let joints: Vec<Joint> = (0..n)
+                .map(|_| Joint {
+                    stiffness: r.range(10.0, 500.0),
+                    rest_angle: r.range(-0.5, 0.5),
+                    friction: Friction::PAPER,
+                })
+                .collect();
+            let model = Model::builder(1.0, 100.0)
+                .arm(&links, &joints)
+                .build()
+                .unwrap();
+            let mut d = random_state(&mut r, &model);
+            forward_with_base(&model, &mut d).unwrap();
+            let power: f64 = (0..n)
+                .map(|i| d.v[i] * (d.tau_load[i] + d.tau_base[i] + d.tau_friction[i]))
+                .sum();
+            // E along the tangent (θ + sθ̇, θ̇ + sθ̈): its derivative at s = 0 is d/dt(T_rel + V)
+            let energy_at = |s: f64| {
+                let mut e = d.clone();
+                for i in 0..n {
+                    e.q[i] = d.q[i] + s * d.v[i];
+                    e.v[i] = d.v[i] + s * d.a[i];
+                }
+                dynamics::kinematics(&model, &mut e);
+                dynamics::mass_matrix(&model, &mut e);
+                spacearm::energy::mechanical_energy(&model, &e)
+            };
+            // the fourth-order central difference: its truncation is O(h⁴), its rounding
+            // ≈ ε·|E|/h ≈ 1e-12·|E| at h = 1e-4 s
+            let h = 1e-4;
+            let de_dt = (-energy_at(2.0 * h) + 8.0 * energy_at(h) - 8.0 * energy_at(-h)
+                + energy_at(-2.0 * h))
+                / (12.0 * h);
+            // measured: at most 5.1e-9 of the larger side over these 120 states; 5e-8 is 10×
+            let scale = power.abs().max(de_dt.abs()).max(1.0);
+            approx::assert_abs_diff_eq!(de_dt, power, epsilon = 5e-8 * scale);
+        }
+    }
 }

@@ -261,10 +261,13 @@ fn captured_modes_are_the_modes_of_the_arm_with_the_target_merged() {
     let links = random_links(77, 3, LAWS[1]);
     let model = arms::model(&links, capture);
     let captured = modes_captured(&model).unwrap().unwrap();
-    let mut merged = model.clone();
-    let last = merged.links.len() - 1;
-    merged.links[last] = spacearm::capture::attach(&merged.links[last], &model.captures[0]);
-    merged.captures.clear();
+    let mut bodies = model.links.clone();
+    let last = bodies.len() - 1;
+    bodies[last] = spacearm::dynamics::attach(&bodies[last], &model.captures[0]);
+    let merged = Model::builder(model.duration, model.output_rate)
+        .arm(&bodies, &model.joints)
+        .build()
+        .unwrap();
     assert_eq!(captured, modes(&merged).unwrap());
     let analysis = modal_analysis(&model, Linearization::Tangent, Attached::Captured).unwrap();
     check(&analysis, &fd_state_matrix(&merged), "captured");

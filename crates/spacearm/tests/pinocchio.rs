@@ -53,13 +53,11 @@ fn model_of(s: &Value) -> Model {
                 stribeck_sharpness: w2[i],
             },
         })
-        .collect();
-    let mut m = Model::paper_arm(1.0);
-    m.links = links;
-    m.joints = joints;
-    m.initial_angles = vec![0.0; n];
-    m.initial_rates = vec![0.0; n];
-    m
+        .collect::<Vec<_>>();
+    Model::builder(1.0, 1000.0)
+        .arm(&links, &joints)
+        .build()
+        .unwrap()
 }
 
 /// |a − b| ≤ tol·max(1, |b|): relative for large values, absolute near zero.
@@ -166,7 +164,7 @@ fn trajectories_match_pinocchio_with_scipy_dop853() {
         // The reference measures the ender from the straight pose (Σ l, 0); spacearm from the
         // rest pose p_E(θ_rest) (docs/model.md §2): shift the reference by the difference.
         let total: f64 = model.links.iter().map(|l| l.length).sum();
-        let rest = spacearm::kinematics::rest_ender_base(&model.links, &model.joints);
+        let rest = model.rest_ender_position();
         let shift = [total - rest[0], -rest[1]];
         // Both integrate at rtol 1e-12; 1e-7 m is the bound, far above either error.
         let mut worst = 0.0f64;

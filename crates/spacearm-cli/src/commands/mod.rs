@@ -17,6 +17,7 @@ use std::path::Path;
 use spacearm::Model;
 
 use crate::error::{CliError, CliResult};
+pub use crate::progress::note;
 
 /// Read and validate a scenario file; every error is bad input (exit code 2). A scenario error
 /// is reported exactly as the core formats it: `file:line:column: key: message`.
@@ -95,10 +96,4 @@ pub fn sampling_warnings(model: &Model) -> Vec<String> {
         ));
     }
     out
-}
-
-/// Write a line to stderr; a closed stderr is not worth failing for.
-pub fn note(line: &str) {
-    use std::io::Write;
-    let _ = writeln!(std::io::stderr(), "{line}");
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use anyhow::{Context, anyhow};
 use spacearm::Model;
-use spacearm::simulate::Trajectory;
+use spacearm::Trajectory;
 
 use crate::cli::ViewArgs;
 use crate::error::{CliError, CliResult, ResultExt};

@@ -18,7 +18,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use spacearm::Model;
-use spacearm::simulate::Trajectory;
+use spacearm::Trajectory;
 
 /// File name of the viewer page in a run folder.
 pub const VIEW: &str = "view.html";

@@ -58,9 +58,9 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 use serde::ser::SerializeMap;
 use spacearm::Model;
+use spacearm::Trajectory;
 use spacearm::linearize::Linearization;
 use spacearm::scenario::Scenario;
-use spacearm::simulate::Trajectory;
 
 pub use measured::Measured;
 pub use parameter::{Bounds, FitParameter};
@@ -314,8 +314,8 @@ impl Problem {
 
         // the signals
         let n = model.n();
-        let all = spacearm::simulate::column_names(n);
-        let ender = spacearm::simulate::ender_column_names(n);
+        let all = spacearm::Output::Full.selection(n).names();
+        let ender = spacearm::Output::Ender.selection(n).names();
         let (times, signals) = match &spec.data {
             None => {
                 if let Some(s) = spec.signals.as_ref().and_then(|s| s.first()) {

@@ -4,7 +4,7 @@
 //! by [`Model::validate`], which [`Model::new`] calls last.
 
 use crate::base::{BaseMotion, BaseRotation};
-use crate::checks::positive;
+use crate::checks::{positive, quoted};
 use crate::error::ModelError;
 use crate::friction::Friction;
 use crate::loads::LoadPulse;
@@ -200,7 +200,7 @@ fn analysis(spec: &Scenario, duration: f64) -> Analysis {
 }
 
 /// A 2-vector `[x, y]` (default zero); its components are checked by [`Model::validate`].
-pub(super) fn pair(key: &str, v: &Option<Vec<f64>>) -> Result<[f64; 2], ModelError> {
+fn pair(key: &str, v: &Option<Vec<f64>>) -> Result<[f64; 2], ModelError> {
     match v.as_deref() {
         None => Ok([0.0; 2]),
         Some(&[x, y]) => Ok([x, y]),
@@ -209,9 +209,4 @@ pub(super) fn pair(key: &str, v: &Option<Vec<f64>>) -> Result<[f64; 2], ModelErr
             format!("expected 2 components [x, y], got {}", v.len()),
         )),
     }
-}
-
-/// `"a", "b", "c"`: the names of an "expected one of" message.
-pub(super) fn quoted<const N: usize>(names: [&str; N]) -> String {
-    names.map(|n| format!("\"{n}\"")).join(", ")
 }

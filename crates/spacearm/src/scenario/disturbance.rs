@@ -2,10 +2,10 @@
 //! spectrum's keys allowed, its realization drawn by [`Disturbance::new`] (which checks the
 //! values).
 
+use crate::checks::quoted;
 use crate::disturbance::{Channel, Disturbance, Spectrum, SpectrumKind};
 use crate::error::ModelError;
 
-use super::build::quoted;
 use super::spec::DisturbanceSpec;
 
 /// One disturbance for a run of `duration` (s); `key` is the path of its table.

@@ -2,10 +2,10 @@
 //! absent ones take the law's defaults and required ones must be given. The values are checked
 //! by [`crate::Model::validate`].
 
+use crate::checks::quoted;
 use crate::error::ModelError;
 use crate::friction::{Friction, FrictionLaw};
 
-use super::build::quoted;
 use super::spec::FrictionSpec;
 
 /// The friction law of one joint; `key` is the path of its table (`joint[0].friction`).

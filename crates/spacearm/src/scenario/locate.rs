@@ -12,6 +12,12 @@ use crate::error::ModelError;
 use super::spec::Scenario;
 
 /// A scenario file could not be used: where, which key, and what was expected.
+///
+/// ```
+/// let e = spacearm::load_str("duration = 1.0\noutput_rate = -5.0\n", "bad.toml").unwrap_err();
+/// assert_eq!((e.line, e.column, e.key.as_str()), (2, 15, "output_rate"));
+/// assert_eq!(e.to_string(), "bad.toml:2:15: output_rate: must be positive, got -5");
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{file}:{line}:{column}: {key}: {message}", key = if key.is_empty() { "(document)" } else { key })]
 pub struct ScenarioError {

@@ -53,7 +53,7 @@ fn solver_spec(s: &Solver) -> SolverSpec {
 }
 
 /// `[base]` with its rotation and disturbances.
-fn base_spec(b: &BaseMotion) -> BaseSpec {
+pub(super) fn base_spec(b: &BaseMotion) -> BaseSpec {
     BaseSpec {
         velocity: Some(b.velocity.to_vec()),
         acceleration: Some(b.acceleration.to_vec()),
@@ -67,7 +67,7 @@ fn base_spec(b: &BaseMotion) -> BaseSpec {
 }
 
 /// One `[[link]]`.
-fn link_spec(l: &Link) -> LinkSpec {
+pub(super) fn link_spec(l: &Link) -> LinkSpec {
     LinkSpec {
         length: l.length,
         com: l.com,
@@ -77,7 +77,7 @@ fn link_spec(l: &Link) -> LinkSpec {
 }
 
 /// One `[[joint]]` with its friction law.
-fn joint_spec(j: &Joint) -> JointSpec {
+pub(super) fn joint_spec(j: &Joint) -> JointSpec {
     JointSpec {
         stiffness: j.stiffness,
         rest_angle: Some(j.rest_angle),
@@ -86,7 +86,7 @@ fn joint_spec(j: &Joint) -> JointSpec {
 }
 
 /// One `[[load]]`.
-fn load_spec(l: &LoadPulse) -> LoadSpec {
+pub(super) fn load_spec(l: &LoadPulse) -> LoadSpec {
     LoadSpec {
         start: l.start,
         duration: l.duration,
@@ -96,7 +96,7 @@ fn load_spec(l: &LoadPulse) -> LoadSpec {
 }
 
 /// One `[[capture]]`; the target's velocities only for a plastic capture.
-fn capture_spec(c: &Capture) -> CaptureSpec {
+pub(super) fn capture_spec(c: &Capture) -> CaptureSpec {
     CaptureSpec {
         time: c.time,
         mass: c.mass,

@@ -58,16 +58,6 @@ impl Output {
     }
 }
 
-/// The column names of the [`Output::Ender`] output for N links, in order.
-pub fn ender_column_names(n: usize) -> Vec<String> {
-    Output::Ender.selection(n).names()
-}
-
-/// The column names of the full output for N links, in order.
-pub fn column_names(n: usize) -> Vec<String> {
-    Output::Full.selection(n).names()
-}
-
 /// Options of [`simulate_with`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SimOptions {
@@ -104,6 +94,17 @@ pub struct CaptureRecord {
 }
 
 /// A named table of sampled signals, one column per signal, all of the same length.
+///
+/// ```
+/// let model = spacearm::Model::paper_arm(0.1);
+/// let lean = spacearm::SimOptions { output: spacearm::Output::Ender };
+/// let sim = spacearm::simulate_with(&model, &lean, &mut |_| true)?;
+/// let t = &sim.trajectory;
+/// assert_eq!(t.names, ["t", "theta1", "theta2", "theta1_dot", "theta2_dot", "ender_dx", "ender_dy"]);
+/// assert_eq!((t.len(), t.column("t").unwrap()[100]), (101, 0.1));
+/// assert!(t.column("kinetic_energy").is_none()); // a column of the full output only
+/// # Ok::<(), spacearm::SimError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trajectory {
     /// Column names (see `docs/scenario.md` for each name's meaning and unit).
@@ -133,6 +134,19 @@ impl Trajectory {
 }
 
 /// The result of [`simulate`].
+///
+/// ```
+/// // a target captured at 0.1 s by an arm at rest: joint rates stay zero, no energy jump
+/// let model = spacearm::load_str(
+///     "duration = 0.2\noutput_rate = 100.0\n[[capture]]\ntime = 0.1\nmass = 1.0\n",
+///     "capture.toml",
+/// )?;
+/// let sim = spacearm::simulate(&model)?;
+/// assert_eq!((sim.captures.len(), sim.stats.segments), (1, 2));
+/// assert_eq!(sim.captures[0].kinetic_after, 0.0);
+/// assert!(sim.stats.accepted_steps > 0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulation {
     /// The sampled output.
