@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Regenerates crates/spacearm/tests/data/pinocchio_dynamics.json and
-# crates/spacearm/tests/data/pinocchio_trajectories.json with Pinocchio.
+# Regenerates the Pinocchio reference data of crates/spacearm/tests/data/:
+#   pinocchio_dynamics.json, pinocchio_trajectories.json            (generate_reference.py)
+#   pinocchio_free_dynamics.json, pinocchio_free_trajectories.json  (generate_free_base.py)
+# `run.sh` runs both scripts; `run.sh prescribed` or `run.sh free` runs one.
 # Creates tools/pinocchio/.venv (git-ignored) on first use.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -10,4 +12,14 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt"
 cd "$here/../.."
-exec "$venv/bin/python" tools/pinocchio/generate_reference.py "$@"
+which="${1:-all}"
+case "$which" in
+    all|prescribed|free) ;;
+    *) echo "usage: $0 [all|prescribed|free]" >&2; exit 2 ;;
+esac
+if [ "$which" != free ]; then
+    "$venv/bin/python" tools/pinocchio/generate_reference.py
+fi
+if [ "$which" != prescribed ]; then
+    "$venv/bin/python" tools/pinocchio/generate_free_base.py
+fi

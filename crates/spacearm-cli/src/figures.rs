@@ -323,6 +323,9 @@ pub fn disturbance_figures(dir: &Path, model: &Model) -> Result<Vec<String>> {
             spacearm::Channel::RotationRate => ("rotation rate δω_z", "rad/s"),
             spacearm::Channel::AccelerationX => ("acceleration δa_x", "m/s²"),
             spacearm::Channel::AccelerationY => ("acceleration δa_y", "m/s²"),
+            spacearm::Channel::ForceX => ("base force δF_x", "N"),
+            spacearm::Channel::ForceY => ("base force δF_y", "N"),
+            spacearm::Channel::Torque => ("base torque δM_z", "N·m"),
         };
         let x: Vec<f64> = t.iter().map(|&tk| d.sample(tk).value).collect();
         let stem = format!("disturbance{j}");

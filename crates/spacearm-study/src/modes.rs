@@ -6,7 +6,7 @@ use spacearm::Model;
 use spacearm::linearize::{Attached, Linearization, LinearizeError};
 use spacearm::modes::{ModalAnalysis, modal_analysis};
 
-use crate::summary::ModeSummary;
+use crate::summary::{ModeSummary, RigidModeSummary};
 
 /// One pole (rad/s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -31,6 +31,14 @@ pub struct ModesDocument {
     pub poles_captured: Option<Vec<PoleJson>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub modes_captured: Option<Vec<ModeSummary>>,
+    /// A free base: the coordinates of the flexible modes' shapes (`base_angle` first with
+    /// attitude control, then `theta{i}`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coordinates: Option<Vec<String>>,
+    /// A free base: its rigid-body modes (0 Hz), shapes over `base_x`, `base_y`, `base_angle`,
+    /// `theta{i}`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rigid_modes: Option<Vec<RigidModeSummary>>,
 }
 
 /// The poles of an analysis.
@@ -65,6 +73,7 @@ pub fn document(
     captured: Option<&ModalAnalysis>,
 ) -> ModesDocument {
     let summaries = |a: &ModalAnalysis| a.modes.iter().map(ModeSummary::from).collect();
+    let free = !bare.rigid_modes.is_empty();
     ModesDocument {
         linearization: rule.name(),
         amplitude: rule.amplitude(),
@@ -72,5 +81,7 @@ pub fn document(
         modes: summaries(bare),
         poles_captured: captured.map(poles),
         modes_captured: captured.map(summaries),
+        coordinates: free.then(|| bare.coordinates.clone()),
+        rigid_modes: free.then(|| RigidModeSummary::of(bare)),
     }
 }

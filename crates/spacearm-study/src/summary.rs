@@ -46,6 +46,9 @@ pub struct Summary {
     /// Modes with every captured target attached (only for scenarios with a capture).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub modes_captured: Option<Vec<ModeSummary>>,
+    /// A free-floating base: the coordinates of the modes, the rigid-body modes, the momentum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub free_base: Option<FreeBaseSummary>,
     /// Wall-clock time of the simulation (s); the only value that differs between two runs.
     pub wall_time_s: f64,
 }
@@ -157,6 +160,31 @@ pub struct ModeSummary {
     pub shape: Vec<f64>,
 }
 
+/// A rigid-body mode of a free base (see `spacearm::free_linear`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RigidModeSummary {
+    /// `translation_x`, `translation_y` or `rotation`.
+    pub name: &'static str,
+    /// 0 (Hz).
+    pub frequency_hz: f64,
+    /// The motion over `base_x`, `base_y`, `base_angle`, `theta{i}` (unit length).
+    pub shape: Vec<f64>,
+}
+
+impl RigidModeSummary {
+    /// The rigid-body modes of an analysis.
+    pub fn of(a: &spacearm::modes::ModalAnalysis) -> Vec<RigidModeSummary> {
+        a.rigid_modes
+            .iter()
+            .map(|r| RigidModeSummary {
+                name: r.name,
+                frequency_hz: 0.0,
+                shape: r.shape.clone(),
+            })
+            .collect()
+    }
+}
+
 impl From<&spacearm::modes::Mode> for ModeSummary {
     fn from(m: &spacearm::modes::Mode) -> ModeSummary {
         ModeSummary {
@@ -209,11 +237,66 @@ pub struct CaptureSummary {
     pub kinetic_after: f64,
     /// Impulse received by the target, world frame (N·s).
     pub target_impulse: [f64; 2],
+    /// A free base: (v_O,x, v_O,y, ω) just before and just after (m/s, rad/s), and the system's
+    /// momentum without and with the target (see [`MomentumSummary`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_velocity_before: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_velocity_after: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub momentum_before: Option<MomentumSummary>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub momentum_after: Option<MomentumSummary>,
+}
+
+/// Linear (N·s, world) and angular (N·m·s, about the world origin) momentum of the system.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MomentumSummary {
+    pub linear: [f64; 2],
+    pub angular: f64,
+}
+
+impl From<spacearm::Momentum> for MomentumSummary {
+    fn from(m: spacearm::Momentum) -> MomentumSummary {
+        MomentumSummary {
+            linear: m.linear,
+            angular: m.angular,
+        }
+    }
+}
+
+/// `free_base` of `summary.json` (free-floating bases only).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FreeBaseSummary {
+    /// The coordinates of `modes[].shape` (`base_angle` first with attitude control).
+    pub mode_coordinates: Vec<String>,
+    /// The rigid-body modes (0 Hz) of the arm as given.
+    pub rigid_modes: Vec<RigidModeSummary>,
+    /// The system's momentum at the first and the last sample.
+    pub momentum_initial: MomentumSummary,
+    pub momentum_final: MomentumSummary,
+}
+
+impl CaptureSummary {
+    /// The summary of one capture; `free` adds the base velocities and momenta.
+    pub fn of(c: &CaptureRecord, free: bool) -> CaptureSummary {
+        CaptureSummary {
+            base_velocity_before: free.then_some(c.base_velocity_before),
+            base_velocity_after: free.then_some(c.base_velocity_after),
+            momentum_before: free.then(|| c.momentum_before.into()),
+            momentum_after: free.then(|| c.momentum_after.into()),
+            ..CaptureSummary::from(c)
+        }
+    }
 }
 
 impl From<&CaptureRecord> for CaptureSummary {
     fn from(c: &CaptureRecord) -> CaptureSummary {
         CaptureSummary {
+            base_velocity_before: None,
+            base_velocity_after: None,
+            momentum_before: None,
+            momentum_after: None,
             time: c.time,
             rates_before: c.rates_before.clone(),
             rates_after: c.rates_after.clone(),
@@ -268,7 +351,11 @@ pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Su
             function_evaluations: sim.stats.function_evaluations,
             segments: sim.stats.segments,
         },
-        captures: sim.captures.iter().map(CaptureSummary::from).collect(),
+        captures: sim
+            .captures
+            .iter()
+            .map(|c| CaptureSummary::of(c, model.is_free()))
+            .collect(),
         energy: EnergySummary {
             max_abs_residual: peak_abs(column(traj, "energy_residual")?),
             final_kinetic: last("kinetic_energy")?,
@@ -285,8 +372,36 @@ pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Su
             .collect(),
         modes_captured: spacearm::modes::modes_captured(model)?
             .map(|v| v.iter().map(ModeSummary::from).collect()),
+        free_base: free_base_summary(model, traj)?,
         wall_time_s,
     })
+}
+
+/// `free_base` for a free-floating base (`None` for a prescribed one).
+fn free_base_summary(model: &Model, traj: &Trajectory) -> Result<Option<FreeBaseSummary>> {
+    if !model.is_free() {
+        return Ok(None);
+    }
+    let a = spacearm::modes::modal_analysis(
+        model,
+        spacearm::linearize::Linearization::Tangent,
+        spacearm::linearize::Attached::Bare,
+    )?;
+    let at = |k: usize| -> Result<MomentumSummary> {
+        Ok(MomentumSummary {
+            linear: [
+                column(traj, "momentum_x")?[k],
+                column(traj, "momentum_y")?[k],
+            ],
+            angular: column(traj, "angular_momentum")?[k],
+        })
+    };
+    Ok(Some(FreeBaseSummary {
+        mode_coordinates: a.coordinates.clone(),
+        rigid_modes: RigidModeSummary::of(&a),
+        momentum_initial: at(0)?,
+        momentum_final: at(traj.len().saturating_sub(1))?,
+    }))
 }
 
 /// `metrics`: the response metrics of `ender_dx` and `ender_dy` of `traj` (a simulation of

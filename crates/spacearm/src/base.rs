@@ -111,9 +111,30 @@ impl BaseMotion {
                     s.accel_w[1] += x.value;
                     s.velocity_w[1] += x.integral;
                 }
+                // forces on a free base: not part of a prescribed motion
+                Channel::ForceX | Channel::ForceY | Channel::Torque => {}
             }
         }
         s
+    }
+
+    /// The position of O at time `t` (s), world frame (m), with O at the origin at t = 0:
+    /// velocity·t + ½·acceleration·t² plus the double integral of every acceleration
+    /// disturbance ([`Disturbance::double_integral`], exact sums: for output rows, not for the
+    /// right-hand side).
+    pub fn position(&self, t: f64) -> [f64; 2] {
+        let mut p = [
+            self.velocity[0] * t + 0.5 * self.acceleration[0] * t * t,
+            self.velocity[1] * t + 0.5 * self.acceleration[1] * t * t,
+        ];
+        for dist in &self.disturbances {
+            match dist.channel() {
+                Channel::AccelerationX => p[0] += dist.double_integral(t),
+                Channel::AccelerationY => p[1] += dist.double_integral(t),
+                _ => {}
+            }
+        }
+        p
     }
 
     /// True when the base frame is inertial (no acceleration, no rotation, no disturbance of

@@ -10,6 +10,7 @@
 
 use crate::data::Data;
 use crate::energy::EnergyBalance;
+use crate::momentum::Momentum;
 
 /// The column groups, named as an `[output]` selection may name them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -28,11 +29,13 @@ pub enum Group {
     Torques,
     /// The energy balance.
     Energy,
+    /// The system's momentum.
+    Momentum,
 }
 
 impl Group {
     /// Every group, in the order of the table.
-    pub const ALL: [Group; 7] = [
+    pub const ALL: [Group; 8] = [
         Group::Time,
         Group::Joints,
         Group::Ender,
@@ -40,6 +43,7 @@ impl Group {
         Group::Loads,
         Group::Torques,
         Group::Energy,
+        Group::Momentum,
     ];
 
     /// The group's name.
@@ -52,6 +56,7 @@ impl Group {
             Group::Loads => "loads",
             Group::Torques => "torques",
             Group::Energy => "energy",
+            Group::Momentum => "momentum",
         }
     }
 
@@ -69,8 +74,11 @@ pub enum Stage {
     State,
     /// The ender's position in the base frame (`dynamics::kinematics_base`).
     Displacement,
-    /// The whole forward dynamics ([`crate::forward`]): base state, θ̈, forces by source.
+    /// The whole forward dynamics ([`crate::forward`]): base state (and a prescribed base's
+    /// position), θ̈, forces by source.
     Forward,
+    /// The system's momentum ([`crate::momentum::momentum`]).
+    Momentum,
     /// The ender's velocity and acceleration (`dynamics::ender_motion`).
     EnderMotion,
     /// The energy balance ([`EnergyBalance`]); the works are integrated alongside the motion.
@@ -87,6 +95,8 @@ pub struct Sample<'a> {
     pub displacement: [f64; 2],
     /// The energy balance (zero below [`Stage::Energy`]).
     pub energy: EnergyBalance,
+    /// The system's momentum (zero below [`Stage::Momentum`]).
+    pub momentum: Momentum,
 }
 
 /// One output column (one per joint when `name` holds `{i}`).
@@ -231,7 +241,7 @@ pub const COLUMNS: &[Column] = &[
         "rad",
         G::Base,
         S::Forward,
-        "θ₀, the base's rotation angle",
+        "θ₀, the base's rotation angle (a free base: part of the state)",
         |s, _| s.data.base.angle,
     ),
     column(
@@ -239,7 +249,7 @@ pub const COLUMNS: &[Column] = &[
         "rad/s",
         G::Base,
         S::Forward,
-        "ω_z, the base's rotation rate",
+        "ω_z, the base's rotation rate (a free base: part of the state)",
         |s, _| s.data.base.rate,
     ),
     column(
@@ -247,7 +257,7 @@ pub const COLUMNS: &[Column] = &[
         "rad/s²",
         G::Base,
         S::Forward,
-        "α_z, the base's rotational acceleration",
+        "α_z, the base's rotational acceleration (a free base: solved for)",
         |s, _| s.data.base.alpha,
     ),
     column(
@@ -255,7 +265,7 @@ pub const COLUMNS: &[Column] = &[
         "m/s²",
         G::Base,
         S::Forward,
-        "base acceleration, world frame, x",
+        "acceleration of O, world frame, x (a free base: solved for)",
         |s, _| s.data.base.accel_w[0],
     ),
     column(
@@ -263,8 +273,40 @@ pub const COLUMNS: &[Column] = &[
         "m/s²",
         G::Base,
         S::Forward,
-        "base acceleration, world frame, y",
+        "acceleration of O, world frame, y",
         |s, _| s.data.base.accel_w[1],
+    ),
+    column(
+        "base_x",
+        "m",
+        G::Base,
+        S::Forward,
+        "position of O in the world, x (0 at t = 0)",
+        |s, _| s.data.base_position_w[0],
+    ),
+    column(
+        "base_y",
+        "m",
+        G::Base,
+        S::Forward,
+        "position of O in the world, y",
+        |s, _| s.data.base_position_w[1],
+    ),
+    column(
+        "base_vx",
+        "m/s",
+        G::Base,
+        S::Forward,
+        "velocity of O, world frame, x",
+        |s, _| s.data.base.velocity_w[0],
+    ),
+    column(
+        "base_vy",
+        "m/s",
+        G::Base,
+        S::Forward,
+        "velocity of O, world frame, y",
+        |s, _| s.data.base.velocity_w[1],
     ),
     column(
         "load_fx",
@@ -319,7 +361,7 @@ pub const COLUMNS: &[Column] = &[
         "N·m",
         G::Torques,
         S::Forward,
-        "generalized inertial force of the base motion",
+        "generalized inertial force of the base motion (a free base: of its solved motion)",
         |s, i| s.data.tau_base[i],
     ),
     column(
@@ -335,7 +377,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "T_rel = ½ θ̇ᵀMθ̇ (relative to the base)",
+        "T_rel = ½ θ̇ᵀMθ̇ (relative to the base); a free base: the whole system's in the inertial frame, ½ q̇ᵀMq̇",
         |s, _| s.energy.kinetic,
     ),
     column(
@@ -351,7 +393,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "∫ θ̇ᵀτ_load dt since t = 0",
+        "∫ θ̇ᵀτ_load dt since t = 0; a free base: the ender loads' work in the inertial frame, ∫ F·v_E + M_z Ω_N dt",
         |s, _| s.energy.work_load,
     ),
     column(
@@ -359,7 +401,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "∫ θ̇ᵀτ_base dt since t = 0",
+        "∫ θ̇ᵀτ_base dt since t = 0; a free base: the work of its loads, force and torque disturbances and attitude control",
         |s, _| s.energy.work_base,
     ),
     column(
@@ -375,7 +417,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "sum of the jumps of T_rel at captures",
+        "sum of the jumps of `kinetic_energy` at captures",
         |s, _| s.energy.capture,
     ),
     column(
@@ -383,8 +425,32 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "(T_rel + V) − (T_rel + V)(0) − work_load − work_base + friction_dissipation − capture_energy: zero but for integration error (interpolated samples carry the dense output's error)",
+        "(T + V) − (T + V)(0) − work_load − work_base + friction_dissipation − capture_energy (T: `kinetic_energy`): zero but for integration error (interpolated samples carry the dense output's error)",
         |s, _| s.energy.residual,
+    ),
+    column(
+        "momentum_x",
+        "N·s",
+        G::Momentum,
+        S::Momentum,
+        "linear momentum of the system, world frame, x (a prescribed base: of the arm and its captured targets only)",
+        |s, _| s.momentum.linear[0],
+    ),
+    column(
+        "momentum_y",
+        "N·s",
+        G::Momentum,
+        S::Momentum,
+        "linear momentum of the system, world frame, y",
+        |s, _| s.momentum.linear[1],
+    ),
+    column(
+        "angular_momentum",
+        "N·m·s",
+        G::Momentum,
+        S::Momentum,
+        "angular momentum of the system about the world origin (a prescribed base: of the arm)",
+        |s, _| s.momentum.angular,
     ),
 ];
 

@@ -52,10 +52,21 @@ pub struct Data {
     pub force_w: [f64; 2],
     /// M_z (N·m): ender moment acting now; written by the simulator per event-free piece.
     pub moment: f64,
+    /// r_O (2, m): position of O in the world. Free base: part of the state, written by the
+    /// simulator; prescribed base: written for output rows from `BaseMotion::position`.
+    pub base_position_w: [f64; 2],
+    /// F_B (2, N): force of the base loads (`[[base.load]]`) acting now at the base's centre of
+    /// mass, world (free base only); written by the simulator per event-free piece.
+    pub base_force_w: [f64; 2],
+    /// M_B (N·m): moment of the base loads acting now (free base only); written by the
+    /// simulator per event-free piece.
+    pub base_moment: f64,
 
     // ---- stage 1, base state: written by `dynamics::forward` ----
     /// θ₀, ω_z, α_z, a_W, v_W at `t`; written by [`crate::forward`] from the model's base motion
-    /// (stages 2–6 alone, [`crate::dynamics::forward_with_base`], read whatever it holds).
+    /// (stages 2–6 alone, [`crate::dynamics::forward_with_base`], read whatever it holds). For a
+    /// free base, θ₀, ω_z and v_W are part of the state (written by the simulator) and α_z, a_W
+    /// are solved for by [`crate::free_base::forward`].
     pub base: BaseState,
 
     // ---- stage 2, kinematics: written by `dynamics::kinematics` ----
@@ -114,15 +125,66 @@ pub struct Data {
     /// [`crate::forward`] it equals τ_spring + τ_friction + τ_load).
     pub tau_inverse: Vec<f64>,
 
+    // ---- the free base (D = N + 3 coordinates (x_O, y_O, θ₀, θ)); unused for a prescribed base ----
+    /// The free base's stages, written by [`crate::free_base::forward`].
+    pub free: FreeData,
+
     // ---- scratch of the recursive Newton–Euler pass (N each; written and read by it only) ----
     pub(crate) rnea_acc_com: Vec<[f64; 2]>,
     pub(crate) rnea_omega_dot: Vec<f64>,
     pub(crate) rnea_tau: Vec<f64>,
+    /// f_O (2, N): the force the base applies to link 1 at O, world.
+    pub(crate) rnea_force_o: [f64; 2],
+}
+
+/// The stages of a free base ([`crate::free_base`]), in generalized coordinates
+/// q = (x_O, y_O, θ₀, θ₁ … θ_N), D = N + 3. Every field is written by
+/// [`crate::free_base::forward`] (its stage in brackets).
+#[derive(Debug, Clone)]
+pub struct FreeData {
+    /// p_CB (2, m): the base's centre of mass relative to O, world (stage 2).
+    pub com_w: [f64; 2],
+    /// h̄ᵢ (N × 2, kg·m): first moment of links i…N about joint i, world (stage 3b).
+    pub hbar: Vec<[f64; 2]>,
+    /// M(q) (D × D, kg, kg·m, kg·m²): the mass matrix of base and arm (stage 3b).
+    pub mass_matrix: Vec<f64>,
+    /// h(q, q̇) (D, N and N·m): velocity terms, M q̈ + h = Q (stage 4).
+    pub bias: Vec<f64>,
+    /// Q_load on the base coordinates (3, N, N, N·m): the ender load (stage 5c).
+    pub load_base: [f64; 3],
+    /// Q_actuator on the base coordinates (3, N, N, N·m): base loads, force and torque
+    /// disturbances and attitude control (stage 5c).
+    pub actuator: [f64; 3],
+    /// The attitude controller's torque (N·m), part of `actuator[2]` (stage 5c).
+    pub attitude_torque: f64,
+    /// L (D × D): Cholesky factor of M (stage 6).
+    pub mass_chol: Vec<f64>,
+    /// q̈ (D, m/s², rad/s²): (a_O, α, θ̈) (stage 6).
+    pub a: Vec<f64>,
+}
+
+impl FreeData {
+    /// Buffers for N links.
+    pub fn new(n: usize) -> FreeData {
+        let dim = n + crate::free_base::BASE_DOF;
+        FreeData {
+            com_w: [0.0; 2],
+            hbar: vec![[0.0; 2]; n],
+            mass_matrix: vec![0.0; dim * dim],
+            bias: vec![0.0; dim],
+            load_base: [0.0; 3],
+            actuator: [0.0; 3],
+            attitude_torque: 0.0,
+            mass_chol: vec![0.0; dim * dim],
+            a: vec![0.0; dim],
+        }
+    }
 }
 
 impl Data {
-    /// A workspace for `model` at t = 0 in its initial state (θ(0), θ̇(0)), with the links as
-    /// given (no target captured yet) and no ender load.
+    /// A workspace for `model` at t = 0 in its initial state (θ(0), θ̇(0); for a free base also
+    /// O at the origin, θ₀ = 0, v_O and ω at their initial values), with the links as given (no
+    /// target captured yet) and no load.
     pub fn new(model: &Model) -> Data {
         let n = model.n();
         Data {
@@ -133,7 +195,17 @@ impl Data {
             bodies: model.links.clone(),
             force_w: [0.0; 2],
             moment: 0.0,
-            base: BaseState::default(),
+            base_position_w: [0.0; 2],
+            base_force_w: [0.0; 2],
+            base_moment: 0.0,
+            base: match &model.free_base {
+                None => BaseState::default(),
+                Some(fb) => BaseState {
+                    velocity_w: model.base.velocity,
+                    rate: fb.rate,
+                    ..BaseState::default()
+                },
+            },
             cos_w: vec![1.0; n],
             sin_w: vec![0.0; n],
             cos_b: vec![1.0; n],
@@ -156,6 +228,8 @@ impl Data {
             rnea_acc_com: vec![[0.0; 2]; n],
             rnea_omega_dot: vec![0.0; n],
             rnea_tau: vec![0.0; n],
+            free: FreeData::new(n),
+            rnea_force_o: [0.0; 2],
         }
     }
 }

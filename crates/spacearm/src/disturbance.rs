@@ -93,15 +93,59 @@ pub enum Channel {
     AccelerationX,
     /// δa added to the y component of a_W (m/s², world frame); its integral adds to v_W.
     AccelerationY,
+    /// A force along world x on a free base's centre of mass (N).
+    ForceX,
+    /// A force along world y on a free base's centre of mass (N).
+    ForceY,
+    /// A torque about z on a free base (N·m).
+    Torque,
 }
 
 impl Channel {
     /// Every channel, in the order of [`Channel::name`]'s documentation.
-    pub const ALL: [Channel; 3] = [
+    pub const ALL: [Channel; 6] = [
+        Channel::RotationRate,
+        Channel::AccelerationX,
+        Channel::AccelerationY,
+        Channel::ForceX,
+        Channel::ForceY,
+        Channel::Torque,
+    ];
+
+    /// The channels of a prescribed base motion (kinematic: they add to ω_z or a_W).
+    pub const PRESCRIBED: [Channel; 3] = [
         Channel::RotationRate,
         Channel::AccelerationX,
         Channel::AccelerationY,
     ];
+
+    /// The channels of a free base (forces and a torque on the base body).
+    pub const FREE: [Channel; 3] = [Channel::ForceX, Channel::ForceY, Channel::Torque];
+
+    /// True for the channels of a free base ([`Channel::FREE`]).
+    pub fn is_force(self) -> bool {
+        Channel::FREE.contains(&self)
+    }
+
+    /// The channels a base takes: [`Channel::FREE`] for a free base, else
+    /// [`Channel::PRESCRIBED`].
+    pub fn of_base(free: bool) -> [Channel; 3] {
+        if free {
+            Channel::FREE
+        } else {
+            Channel::PRESCRIBED
+        }
+    }
+
+    /// The unit of the channel's signal x(t).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Channel::RotationRate => "rad/s",
+            Channel::AccelerationX | Channel::AccelerationY => "m/s²",
+            Channel::ForceX | Channel::ForceY => "N",
+            Channel::Torque => "N·m",
+        }
+    }
 
     /// The channel's name as written in scenario files.
     pub fn name(self) -> &'static str {
@@ -109,6 +153,9 @@ impl Channel {
             Channel::RotationRate => "rotation_rate",
             Channel::AccelerationX => "acceleration_x",
             Channel::AccelerationY => "acceleration_y",
+            Channel::ForceX => "force_x",
+            Channel::ForceY => "force_y",
+            Channel::Torque => "torque",
         }
     }
 
@@ -616,6 +663,21 @@ impl Disturbance {
             value,
             derivative,
         }
+    }
+
+    /// The double integral ∫₀ᵗ∫₀ˢ x dτ ds at time `t` (s) by the exact sums (cost ∝ K; for the
+    /// position of a prescribed base under an acceleration disturbance, in output rows only):
+    ///
+    /// ```text
+    /// ∫∫x = Σ_k A_k/ω_k² (cos φ_k − cos(ω_k t + φ_k)) − t·Σ_k A_k sin φ_k/ω_k
+    /// ```
+    pub fn double_integral(&self, t: f64) -> f64 {
+        self.components()
+            .map(|(f, a, phi)| {
+                let w = TAU * f;
+                a / (w * w) * (phi.cos() - (w * t + phi).cos()) - t * a * phi.sin() / w
+            })
+            .sum()
     }
 }
 

@@ -68,7 +68,16 @@ pub use crate::kinematics::{
 /// f_i = m_i a_Ci + f_{i+1}
 /// n_i = I_i Ω̇_i + (c_i e(φ_i)) × m_i a_Ci + (l_i e(φ_i)) × f_{i+1} + n_{i+1},   τ_i = n_i
 /// ```
-fn newton_euler(d: &mut Data, with_acceleration: bool, omega: f64, alpha: f64, accel_w: [f64; 2]) {
+///
+/// The force the base applies to link 1 at O, f_1, goes to the scratch `d.rnea_force_o` (the
+/// free base's translation rows).
+pub(crate) fn newton_euler(
+    d: &mut Data,
+    with_acceleration: bool,
+    omega: f64,
+    alpha: f64,
+    accel_w: [f64; 2],
+) {
     let n = d.n;
     // forward: accelerations of joints and mass centres
     let mut w = omega;
@@ -101,6 +110,7 @@ fn newton_euler(d: &mut Data, with_acceleration: bool, omega: f64, alpha: f64, a
         f = [fm[0] + f[0], fm[1] + f[1]];
         d.rnea_tau[i] = nz;
     }
+    d.rnea_force_o = f;
 }
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm (planar): write to `d.tau_inverse`
@@ -199,7 +209,13 @@ pub fn acceleration(_model: &Model, d: &mut Data) -> Result<(), SimError> {
 ///
 /// Fails with [`SimError::NonFinite`] if M is not positive definite (impossible for a validated
 /// model at a finite state) or θ̈ is not finite.
+///
+/// With a free base (`model.free_base`) the base coordinates are part of the state and this is
+/// [`crate::free_base::forward`].
 pub fn forward(model: &Model, d: &mut Data) -> Result<(), SimError> {
+    if model.free_base.is_some() {
+        return crate::free_base::forward(model, d);
+    }
     // 1. base motion at t
     d.base = model.base.state(d.t);
     forward_with_base(model, d)

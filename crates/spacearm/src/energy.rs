@@ -12,6 +12,11 @@
 //! the jumps of T_rel at captures. The power balance behind it, d/dt(T_rel + V) =
 //! θ̇ᵀ(τ_load + τ_base + τ_friction), holds because θ̇ᵀ(½Ṁθ̇ + τ_coriolis) = 0 (a test checks
 //! both at random states).
+//!
+//! For a free base ([`crate::free_base`]) T is the whole system's kinetic energy in the inertial
+//! frame, ½ q̇ᵀ M q̇, W_load the ender loads' work in that frame and W_base the work of the base's
+//! actuators (thrusters, force and torque disturbances, attitude control); the same balance
+//! holds (`tests/free_base_laws.rs`).
 
 use crate::data::Data;
 use crate::model::Model;
@@ -39,9 +44,20 @@ pub fn spring_energy(model: &Model, d: &Data) -> f64 {
         .sum()
 }
 
-/// T_rel + V (J), from a [`crate::forward`] evaluation.
+/// The kinetic energy of the balance (J): T_rel for a prescribed base, the whole system's in the
+/// inertial frame, ½ q̇ᵀ M q̇, for a free one ([`crate::free_base::kinetic_energy`]), from a
+/// [`crate::forward`] evaluation.
+pub fn kinetic_energy_of(model: &Model, d: &Data) -> f64 {
+    if model.free_base.is_some() {
+        crate::free_base::kinetic_energy(d)
+    } else {
+        kinetic_energy(d)
+    }
+}
+
+/// T + V (J), from a [`crate::forward`] evaluation (T as [`kinetic_energy_of`]).
 pub fn mechanical_energy(model: &Model, d: &Data) -> f64 {
-    kinetic_energy(d) + spring_energy(model, d)
+    kinetic_energy_of(model, d) + spring_energy(model, d)
 }
 
 /// Every term of the energy balance at one instant (J).
@@ -69,7 +85,7 @@ impl EnergyBalance {
     /// `[W_load, W_base, D_friction]`, the initial energy `e0` = (T_rel + V)(0) and the capture
     /// jumps so far.
     pub fn new(model: &Model, d: &Data, works: [f64; 3], e0: f64, capture: f64) -> EnergyBalance {
-        let (kinetic, spring) = (kinetic_energy(d), spring_energy(model, d));
+        let (kinetic, spring) = (kinetic_energy_of(model, d), spring_energy(model, d));
         let [work_load, work_base, friction_dissipation] = works;
         EnergyBalance {
             kinetic,

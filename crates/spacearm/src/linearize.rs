@@ -153,14 +153,31 @@ pub enum Input {
     LoadForceY,
     /// M_z at the ender (N·m).
     LoadMoment,
+    /// F_x on a free base's centre of mass, world (N).
+    BaseForceX,
+    /// F_y on a free base's centre of mass, world (N).
+    BaseForceY,
+    /// A torque on a free base (N·m).
+    BaseTorque,
 }
 
 impl Input {
-    /// Every input, in the order of the columns of B.
+    /// The inputs of a prescribed base, in the order of the columns of B.
     pub const ALL: [Input; 6] = [
         Input::BaseAngularAcceleration,
         Input::BaseAccelerationX,
         Input::BaseAccelerationY,
+        Input::LoadForceX,
+        Input::LoadForceY,
+        Input::LoadMoment,
+    ];
+
+    /// The inputs of a free base, in the order of the columns of B
+    /// ([`crate::free_linear`]).
+    pub const FREE: [Input; 6] = [
+        Input::BaseForceX,
+        Input::BaseForceY,
+        Input::BaseTorque,
         Input::LoadForceX,
         Input::LoadForceY,
         Input::LoadMoment,
@@ -175,6 +192,9 @@ impl Input {
             Input::LoadForceX => "load.force_x",
             Input::LoadForceY => "load.force_y",
             Input::LoadMoment => "load.moment",
+            Input::BaseForceX => "base.force_x",
+            Input::BaseForceY => "base.force_y",
+            Input::BaseTorque => "base.torque",
         }
     }
 
@@ -183,14 +203,17 @@ impl Input {
         match self {
             Input::BaseAngularAcceleration => "rad/s²",
             Input::BaseAccelerationX | Input::BaseAccelerationY => "m/s²",
-            Input::LoadForceX | Input::LoadForceY => "N",
-            Input::LoadMoment => "N·m",
+            Input::LoadForceX | Input::LoadForceY | Input::BaseForceX | Input::BaseForceY => "N",
+            Input::LoadMoment | Input::BaseTorque => "N·m",
         }
     }
 
-    /// The input named `name`.
+    /// The input named `name` (of either kind of base).
     pub fn from_name(name: &str) -> Option<Input> {
-        Input::ALL.into_iter().find(|i| i.name() == name)
+        Input::ALL
+            .into_iter()
+            .chain(Input::FREE)
+            .find(|i| i.name() == name)
     }
 }
 
@@ -221,28 +244,48 @@ pub enum LinearizeError {
 pub struct LinearModel {
     /// The friction rule used.
     pub linearization: Linearization,
-    /// Names of the 2N states: `theta{i}` (θᵢ − θ_rest,i, rad), then `theta{i}_dot` (rad/s).
+    /// Names of the 2n states: the coordinates `theta{i}` (θᵢ − θ_rest,i, rad) — for a free base
+    /// with attitude control `base_angle` (θ₀ − θ*, rad) first — then their rates (`theta{i}_dot`,
+    /// `base_rate`). n = N for a prescribed base.
     pub state: Vec<String>,
-    /// The inputs, in column order of B and D.
+    /// The inputs, in column order of B and D ([`Input::ALL`], or [`Input::FREE`] for a free base).
     pub inputs: Vec<Input>,
-    /// Names of the outputs: `theta{i}`, `ender_dx`, `ender_dy` (rad, m).
+    /// Names of the outputs: `theta{i}`, `ender_dx`, `ender_dy` (rad, m); a free base with
+    /// attitude control also `base_angle` first.
     pub outputs: Vec<String>,
-    /// A (2N×2N).
+    /// A (2n×2n).
     pub a: DMatrix<f64>,
-    /// B (2N×6).
+    /// B (2n×6).
     pub b: DMatrix<f64>,
-    /// C (N+2 × 2N).
+    /// C (outputs × 2n).
     pub c: DMatrix<f64>,
-    /// D (N+2 × 6), zero.
+    /// D (outputs × 6), zero.
     pub d: DMatrix<f64>,
-    /// M(θ_rest) (N×N, kg·m²).
+    /// The mass matrix of the coordinates (n×n): M(θ_rest) (kg·m²); for a free base the
+    /// reduced M_red with the rigid coordinates eliminated ([`crate::free_linear`]).
     pub mass: DMatrix<f64>,
-    /// K (N×N, N·m/rad).
+    /// K (n×n, N·m/rad).
     pub stiffness: DMatrix<f64>,
-    /// The friction's viscous coefficients as a diagonal matrix (N×N, N·m·s/rad).
+    /// The friction's viscous coefficients (and the attitude controller's k_d) as a diagonal
+    /// matrix (n×n, N·m·s/rad).
     pub damping: DMatrix<f64>,
-    /// G: generalized forces of the unit inputs (N×6, N·m per input unit).
+    /// G: generalized forces of the unit inputs (n×6, N·m per input unit; reduced for a free
+    /// base).
     pub input_forces: DMatrix<f64>,
+    /// A free base's rigid-body modes (0 Hz), eliminated from the model through their momentum
+    /// ([`crate::free_linear`]); empty for a prescribed base.
+    pub rigid_modes: Vec<RigidMode>,
+}
+
+/// A rigid-body mode of a free base: a motion of the whole system that no spring resists.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigidMode {
+    /// `translation_x`, `translation_y` or `rotation`.
+    pub name: &'static str,
+    /// The motion in generalized coordinates (x_O, y_O, θ₀, θ₁ … θ_N) (m, rad per unit), of
+    /// unit length: a translation moves O alone; the rotation turns the rigid system about its
+    /// centre of mass.
+    pub shape: Vec<f64>,
 }
 
 /// The links of the chosen arm (targets merged for [`Attached::Captured`]).
@@ -266,7 +309,7 @@ pub fn rest_angles(model: &Model) -> Vec<f64> {
 }
 
 /// A workspace at the operating point: kinematics and M at θ_rest, θ̇ = 0, base at rest.
-fn rest_data(model: &Model, links: &[Link], rest: &[f64]) -> Data {
+pub(crate) fn rest_data(model: &Model, links: &[Link], rest: &[f64]) -> Data {
     let mut d = Data::new(model);
     d.bodies.copy_from_slice(links);
     d.q.copy_from_slice(rest);
@@ -310,6 +353,8 @@ fn input_forces(model: &Model, d: &mut Data) -> DMatrix<f64> {
                 crate::dynamics::load_torque(model, d);
                 d.tau_load.clone()
             }
+            // a free base's inputs (crate::free_linear): not among Input::ALL
+            Input::BaseForceX | Input::BaseForceY | Input::BaseTorque => vec![0.0; n],
         };
         for i in 0..n {
             g[(i, col)] = tau[i];
@@ -327,6 +372,9 @@ pub fn linearize(
     attached: Attached,
 ) -> Result<LinearModel, LinearizeError> {
     rule.validate()?;
+    if model.is_free() {
+        return crate::free_linear::linearize(model, rule, attached);
+    }
     let links = links_of(model, attached)?;
     let n = links.len();
     let rest = rest_angles(model);
@@ -382,6 +430,7 @@ pub fn linearize(
         stiffness,
         damping,
         input_forces: g,
+        rigid_modes: Vec::new(),
     })
 }
 
@@ -396,7 +445,8 @@ pub enum FrfInput {
 }
 
 impl FrfInput {
-    /// Every frequency-response input's name.
+    /// Every frequency-response input's name of a prescribed base (a free base's:
+    /// [`LinearModel::frf_inputs`]).
     pub fn names() -> Vec<&'static str> {
         std::iter::once("base.rotation_rate")
             .chain(Input::ALL.map(Input::name))
@@ -430,6 +480,23 @@ impl FrfInput {
 }
 
 impl LinearModel {
+    /// The frequency-response inputs of this model: `base.rotation_rate` and the inputs of a
+    /// prescribed base, or a free base's inputs ([`Input::FREE`]).
+    pub fn frf_inputs(&self) -> Vec<FrfInput> {
+        let rate = self
+            .inputs
+            .contains(&Input::BaseAngularAcceleration)
+            .then_some(FrfInput::BaseRotationRate);
+        rate.into_iter()
+            .chain(self.inputs.iter().map(|&i| FrfInput::Input(i)))
+            .collect()
+    }
+
+    /// The frequency-response input called `name`, if this model has it.
+    pub fn frf_input(&self, name: &str) -> Option<FrfInput> {
+        self.frf_inputs().into_iter().find(|i| i.name() == name)
+    }
+
     /// The row of output `name` in C and D.
     pub fn output_index(&self, name: &str) -> Option<usize> {
         self.outputs.iter().position(|o| o == name)
@@ -445,7 +512,7 @@ impl LinearModel {
     ) -> Vec<Complex<f64>> {
         let (col, through_rate) = match input {
             FrfInput::BaseRotationRate => (0, true),
-            FrfInput::Input(i) => (Input::ALL.iter().position(|x| *x == i).unwrap_or(0), false),
+            FrfInput::Input(i) => (self.inputs.iter().position(|x| *x == i).unwrap_or(0), false),
         };
         let m = self.a.nrows();
         let a = self.a.map(|x| Complex::new(x, 0.0));

@@ -7,6 +7,7 @@
 //! parameter. State and intermediate results live in [`crate::Data`].
 
 use crate::base::BaseMotion;
+use crate::free_base::FreeBase;
 use crate::friction::Friction;
 use crate::loads::LoadPulse;
 
@@ -180,8 +181,11 @@ pub struct Model {
     pub links: Vec<Link>,
     /// Joints; `joints.len()` = N.
     pub joints: Vec<Joint>,
-    /// Prescribed base motion.
+    /// Prescribed base motion. With a free base: only its `velocity` (of O at t = 0) and its
+    /// `disturbances` (the force and torque channels) are used.
     pub base: BaseMotion,
+    /// The free-floating base (`[base] free = true`); `None`: the base motion is prescribed.
+    pub free_base: Option<FreeBase>,
     /// Ender load pulses.
     pub loads: Vec<LoadPulse>,
     /// Captures, sorted by time.
@@ -204,6 +208,22 @@ impl Model {
     /// Number of links (and joints) N.
     pub fn n(&self) -> usize {
         self.links.len()
+    }
+
+    /// Number of generalized coordinates: N for a prescribed base, N + 3 for a free one
+    /// (x_O, y_O, θ₀ ahead of the joint angles).
+    pub fn dof(&self) -> usize {
+        self.n()
+            + if self.free_base.is_some() {
+                crate::free_base::BASE_DOF
+            } else {
+                0
+            }
+    }
+
+    /// True when the base is free-floating.
+    pub fn is_free(&self) -> bool {
+        self.free_base.is_some()
     }
 
     /// Number of output samples.

@@ -36,7 +36,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use crate::linearize::{Attached, LinearModel, Linearization, LinearizeError, linearize};
+use crate::linearize::{Attached, LinearModel, Linearization, LinearizeError, RigidMode, linearize};
 use crate::model::Model;
 
 /// One mode of vibration.
@@ -60,8 +60,13 @@ pub struct Mode {
 pub struct ModalAnalysis {
     /// All 2N eigenvalues of A (rad/s), sorted by |λ| (then by Im λ, positive first).
     pub poles: Vec<Complex<f64>>,
-    /// The modes, by increasing undamped frequency.
+    /// The modes, by increasing undamped frequency (for a free base: the flexible modes).
     pub modes: Vec<Mode>,
+    /// A free base's rigid-body modes (0 Hz, [`crate::free_linear`]); empty for a prescribed base.
+    pub rigid_modes: Vec<RigidMode>,
+    /// The coordinates of the modes' shapes (`theta{i}`; a free base with attitude control
+    /// `base_angle` first).
+    pub coordinates: Vec<String>,
 }
 
 /// Modal analysis of `model`'s arm (bare or with its targets) with friction by `rule`.
@@ -73,7 +78,8 @@ pub fn modal_analysis(
     Ok(analyze(&linearize(model, rule, attached)?))
 }
 
-/// Modes of the model's arm as given, about its rest angles, with the `tangent` rule.
+/// Modes of the model's arm as given, about its rest angles, with the `tangent` rule (for a free
+/// base: its flexible modes; the rigid-body modes are in [`modal_analysis`]'s result).
 pub fn modes(model: &Model) -> Result<Vec<Mode>, LinearizeError> {
     Ok(modal_analysis(model, Linearization::Tangent, Attached::Bare)?.modes)
 }
@@ -251,5 +257,10 @@ pub fn analyze(lin: &LinearModel) -> ModalAnalysis {
             }
         })
         .collect();
-    ModalAnalysis { poles, modes }
+    ModalAnalysis {
+        poles,
+        modes,
+        rigid_modes: lin.rigid_modes.clone(),
+        coordinates: lin.state[..n].to_vec(),
+    }
 }

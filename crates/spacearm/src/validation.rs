@@ -9,6 +9,8 @@ use crate::checks::{
 };
 use crate::columns::Selection;
 use crate::data::Data;
+use crate::disturbance::Channel;
+use crate::loads::LoadPulse;
 use crate::dynamics::{kinematics, mass_matrix};
 use crate::error::ModelError;
 use crate::friction::Friction;
@@ -49,6 +51,7 @@ impl Model {
         per_link("initial.angles", &self.initial_angles, n)?;
         per_link("initial.rates", &self.initial_rates, n)?;
         validate_base(&self.base)?;
+        self.validate_free_base()?;
         self.validate_loads()?;
         self.validate_captures()?;
         self.validate_analysis()?;
@@ -139,12 +142,45 @@ impl Model {
 
     /// Pulses start inside [0, T] (they may end after it).
     fn validate_loads(&self) -> Result<(), ModelError> {
-        for (i, l) in self.loads.iter().enumerate() {
-            let k = |f: &str| format!("load[{i}].{f}");
-            in_interval(&k("start"), l.start, self.duration)?;
-            positive(&k("duration"), l.duration)?;
-            finite_pair(&k("force"), l.force)?;
-            finite(&k("moment"), l.moment)?;
+        validate_pulses("load", &self.loads, self.duration)
+    }
+
+    /// A free base: m_B > 0, I_B > 0, finite mount and rate, k_p, k_d ≥ 0, its thrusters as the
+    /// ender pulses, no prescribed acceleration or rotation; the disturbance channels of the
+    /// base's kind (force and torque for a free base, motion for a prescribed one).
+    fn validate_free_base(&self) -> Result<(), ModelError> {
+        let free = self.free_base.is_some();
+        for (i, d) in self.base.disturbances.iter().enumerate() {
+            if d.channel().is_force() != free {
+                return Err(channel_of_other_base(
+                    &format!("base.disturbance[{i}].channel"),
+                    d.channel(),
+                    free,
+                ));
+            }
+        }
+        let Some(fb) = &self.free_base else {
+            return Ok(());
+        };
+        positive("base.mass", fb.mass)?;
+        positive("base.inertia", fb.inertia)?;
+        finite_pair("base.mount", fb.mount)?;
+        finite("base.rate", fb.rate)?;
+        if let Some(a) = fb.attitude {
+            non_negative("base.attitude.kp", a.kp)?;
+            non_negative("base.attitude.kd", a.kd)?;
+            finite("base.attitude.target", a.target)?;
+        }
+        validate_pulses("base.load", &fb.loads, self.duration)?;
+        let prescribed = [
+            ("base.acceleration", self.base.acceleration != [0.0, 0.0]),
+            ("base.rotation", self.base.rotation.is_some()),
+        ];
+        if let Some((key, _)) = prescribed.iter().find(|(_, given)| *given) {
+            return Err(ModelError::invalid(
+                *key,
+                "does not apply to a free-floating base: its motion follows from the forces on it",
+            ));
         }
         Ok(())
     }
@@ -309,6 +345,41 @@ fn validate_base(b: &BaseMotion) -> Result<(), ModelError> {
         finite("base.rotation.phase", r.phase)?;
     }
     Ok(())
+}
+
+/// Pulses (`[[load]]` or `[[base.load]]`, key prefix `prefix`) that start inside [0, T] (they
+/// may end after it), with a duration > 0 and finite force and moment.
+fn validate_pulses(prefix: &str, pulses: &[LoadPulse], duration: f64) -> Result<(), ModelError> {
+    for (i, l) in pulses.iter().enumerate() {
+        let k = |f: &str| format!("{prefix}[{i}].{f}");
+        in_interval(&k("start"), l.start, duration)?;
+        positive(&k("duration"), l.duration)?;
+        finite_pair(&k("force"), l.force)?;
+        finite(&k("moment"), l.moment)?;
+    }
+    Ok(())
+}
+
+/// The error for a disturbance `channel` that belongs to the other kind of base (`free`: the
+/// base it was given to is free).
+pub(crate) fn channel_of_other_base(key: &str, channel: Channel, free: bool) -> ModelError {
+    let why = if free {
+        "a free base (`free = true`) takes forces and a torque on its body"
+    } else {
+        "a prescribed base takes disturbances of its motion (force channels need `free = true`)"
+    };
+    let names: Vec<String> = Channel::of_base(free)
+        .iter()
+        .map(|c| format!("\"{}\"", c.name()))
+        .collect();
+    ModelError::invalid(
+        key,
+        format!(
+            "channel \"{}\" does not apply here: {why}; expected one of {}",
+            channel.name(),
+            names.join(", ")
+        ),
+    )
 }
 
 /// t_c in [0, T], m_t > 0, I_t ≥ 0, finite offset and velocities.

@@ -51,8 +51,15 @@ fn allocations(model: &Model, output: Output) -> (usize, usize) {
     (count, sim.stats.accepted_steps)
 }
 
+/// The counter is global and the test harness allocates when it starts a test's thread, so this
+/// binary has a single test: every case runs inside it, one after the other.
 #[test]
 fn allocations_do_not_grow_with_steps_or_samples() {
+    prescribed_base();
+    free_base();
+}
+
+fn prescribed_base() {
     let case = |duration: f64| {
         Model::builder(duration, 1000.0)
             .initial_rates(&[2.0, 2.0])
@@ -69,6 +76,33 @@ fn allocations_do_not_grow_with_steps_or_samples() {
             })
             .build()
             .unwrap()
+    };
+    for output in [Output::Ender, Output::Full] {
+        let (short, steps_short) = allocations(&case(2.0), output);
+        let (long, steps_long) = allocations(&case(8.0), output);
+        assert!(
+            steps_long > 3 * steps_short,
+            "{steps_short} vs {steps_long} steps"
+        );
+        assert_eq!(
+            short, long,
+            "{output:?}: {short} allocations for {steps_short} steps, {long} for {steps_long}"
+        );
+    }
+}
+
+/// The free base's pipeline ([`spacearm::free_base::forward`]) and its event handling.
+fn free_base() {
+    let case = |duration: f64| {
+        let text = format!(
+            "duration = {duration}\noutput_rate = 1000.0\n[initial]\nrates = [2.0, 2.0]\n\
+             [base]\nfree = true\nmass = 20.0\ninertia = 0.5\nmount = [0.2, 0.0]\n\
+             [base.attitude]\nkp = 10.0\nkd = 2.0\n\
+             [[base.load]]\nstart = 0.1\nduration = 0.3\nforce = [1.0, 2.0]\nmoment = 0.1\n\
+             [[base.disturbance]]\nchannel = \"torque\"\nspectrum = \"band\"\nhigh = 5.0\nrms = 0.2\nseed = 1\n\
+             [[load]]\nstart = 0.0\nduration = 0.2\nforce = [0.0, 100.0]\n"
+        );
+        spacearm::scenario::load_str(&text, "free.toml").unwrap()
     };
     for output in [Output::Ender, Output::Full] {
         let (short, steps_short) = allocations(&case(2.0), output);

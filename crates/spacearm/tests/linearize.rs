@@ -79,6 +79,10 @@ fn state_and_input_matrices_match_finite_differences_of_the_dynamics() {
                     Input::LoadForceX => (0.0, [0.0; 2], [s, 0.0, 0.0]),
                     Input::LoadForceY => (0.0, [0.0; 2], [0.0, s, 0.0]),
                     Input::LoadMoment => (0.0, [0.0; 2], [0.0, 0.0, s]),
+                    // a free base's inputs (tests/free_base_linear.rs), not in Input::ALL
+                    Input::BaseForceX | Input::BaseForceY | Input::BaseTorque => {
+                        (0.0, [0.0; 2], [0.0; 3])
+                    }
                 };
                 let ((a1, w1, l1), (a2, w2, l2)) = (unit(1.0), unit(-1.0));
                 let ap = accel(&model, &rest, &zero, a1, w1, l1);

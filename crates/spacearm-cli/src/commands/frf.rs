@@ -42,12 +42,21 @@ pub fn frf(args: &FrfArgs) -> CliResult<()> {
         Attached::Bare
     };
     let lin = linearize(&model, rule, attached).bad_input()?;
-    let input = FrfInput::from_name(&args.input).ok_or_else(|| {
-        CliError::bad_input(anyhow!(
-            "--input: unknown input `{}`; expected one of {}",
-            args.input,
-            FrfInput::names().join(", ")
-        ))
+    // the inputs of this model's kind of base (a free base takes forces and a torque)
+    let input = lin.frf_input(&args.input).ok_or_else(|| {
+        let names: Vec<&str> = lin.frf_inputs().iter().map(|i| i.name()).collect();
+        let why = match (FrfInput::from_name(&args.input), model.is_free()) {
+            (None, _) => format!("unknown input `{}`", args.input),
+            (Some(_), true) => format!(
+                "`{}` is an input of a prescribed base, and this scenario's base is free",
+                args.input
+            ),
+            (Some(_), false) => format!(
+                "`{}` is an input of a free base (`[base] free = true`), and this scenario's base is prescribed",
+                args.input
+            ),
+        };
+        CliError::bad_input(anyhow!("--input: {why}; expected one of {}", names.join(", ")))
     })?;
     let row = lin.output_index(&args.output).ok_or_else(|| {
         CliError::bad_input(anyhow!(

@@ -58,6 +58,17 @@ fn table(title: &str, a: &ModalAnalysis) -> String {
             shape.join(", ")
         ));
     }
+    if !a.rigid_modes.is_empty() {
+        text.push_str("  rigid-body modes (0 Hz; shapes over base_x, base_y, base_angle, theta…):\n");
+        for r in &a.rigid_modes {
+            let shape: Vec<String> = r.shape.iter().map(|x| format!("{x:+.4}")).collect();
+            text.push_str(&format!("    {:<14} [{}]\n", r.name, shape.join(", ")));
+        }
+        text.push_str(&format!(
+            "  flexible-mode shapes over: {}\n",
+            a.coordinates.join(", ")
+        ));
+    }
     let poles: Vec<String> = a
         .poles
         .iter()

@@ -6,13 +6,14 @@
 use crate::base::{BaseMotion, BaseRotation};
 use crate::checks::{positive, quoted};
 use crate::error::ModelError;
+use crate::free_base::{Attitude, FreeBase};
 use crate::friction::Friction;
 use crate::loads::LoadPulse;
 use crate::model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
 
 use super::disturbance::disturbance;
 use super::friction::friction;
-use super::spec::{CaptureSpec, Scenario};
+use super::spec::{BaseSpec, CaptureSpec, LoadSpec, Scenario};
 
 impl Model {
     /// Validate a parsed scenario and fill in its defaults.
@@ -28,7 +29,8 @@ impl Model {
             links,
             joints,
             base: base(spec, duration)?,
-            loads: loads(spec)?,
+            free_base: free_base(spec)?,
+            loads: pulses("load", &spec.loads)?,
             captures: captures(spec)?,
             initial_angles: init.angles.unwrap_or_else(|| vec![0.0; n]),
             initial_rates: init.rates.unwrap_or_else(|| vec![0.0; n]),
@@ -118,6 +120,8 @@ fn solver(spec: &Scenario, duration: f64) -> Result<Solver, ModelError> {
 /// `[base]`, `[base.rotation]` and the `[[base.disturbance]]` tables (realizations drawn here).
 fn base(spec: &Scenario, duration: f64) -> Result<BaseMotion, ModelError> {
     let b = spec.base.clone().unwrap_or_default();
+    let free = b.free.unwrap_or(false);
+    check_base_keys(&b, free)?;
     Ok(BaseMotion {
         velocity: pair("base.velocity", &b.velocity)?,
         acceleration: pair("base.acceleration", &b.acceleration)?,
@@ -130,21 +134,89 @@ fn base(spec: &Scenario, duration: f64) -> Result<BaseMotion, ModelError> {
             .disturbances
             .iter()
             .enumerate()
-            .map(|(i, d)| disturbance(&format!("base.disturbance[{i}]"), d, duration))
+            .map(|(i, d)| disturbance(&format!("base.disturbance[{i}]"), d, duration, free))
             .collect::<Result<_, _>>()?,
     })
 }
 
-/// The `[[load]]` tables.
-fn loads(spec: &Scenario) -> Result<Vec<LoadPulse>, ModelError> {
-    spec.loads
+/// The keys of `[base]` that only one kind of base takes: the free base's body, rate,
+/// controller and thrusters need `free = true`; a prescribed acceleration or rotation cannot
+/// be given to a free base, whose motion follows from the forces on it.
+fn check_base_keys(b: &BaseSpec, free: bool) -> Result<(), ModelError> {
+    let only_free = [
+        ("mass", b.mass.is_some()),
+        ("inertia", b.inertia.is_some()),
+        ("mount", b.mount.is_some()),
+        ("rate", b.rate.is_some()),
+        ("attitude", b.attitude.is_some()),
+        ("load", !b.loads.is_empty()),
+    ];
+    let only_prescribed = [
+        ("acceleration", b.acceleration.is_some()),
+        ("rotation", b.rotation.is_some()),
+    ];
+    if !free {
+        if let Some((key, _)) = only_free.iter().find(|(_, given)| *given) {
+            return Err(ModelError::invalid(
+                format!("base.{key}"),
+                "applies only to a free-floating base (`free = true` in [base]); a prescribed base's motion is given, so its body, attitude control and thrusters do not enter",
+            ));
+        }
+    } else if let Some((key, _)) = only_prescribed.iter().find(|(_, given)| *given) {
+        let how = if *key == "acceleration" {
+            "push it with [[base.load]] forces (thrusters)"
+        } else {
+            "turn it with `rate`, [base.attitude] or [[base.load]] moments"
+        };
+        return Err(ModelError::invalid(
+            format!("base.{key}"),
+            format!(
+                "does not apply to a free-floating base (`free = true`): its motion follows from the forces on it; {how}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `[base]` with `free = true`: the body (mass and inertia required), mount, initial rate,
+/// `[base.attitude]` and `[[base.load]]`; `None` for a prescribed base.
+fn free_base(spec: &Scenario) -> Result<Option<FreeBase>, ModelError> {
+    let b = spec.base.clone().unwrap_or_default();
+    if !b.free.unwrap_or(false) {
+        return Ok(None);
+    }
+    let missing = |key: &str, what: &str| {
+        ModelError::invalid(
+            format!("base.{key}"),
+            format!("missing: a free base (`free = true`) needs its {what}"),
+        )
+    };
+    Ok(Some(FreeBase {
+        mass: b.mass.ok_or_else(|| missing("mass", "mass (kg)"))?,
+        inertia: b
+            .inertia
+            .ok_or_else(|| missing("inertia", "inertia about its centre of mass (kg·m²)"))?,
+        mount: pair("base.mount", &b.mount)?,
+        rate: b.rate.unwrap_or(0.0),
+        attitude: b.attitude.map(|a| Attitude {
+            kp: a.kp,
+            kd: a.kd,
+            target: a.target.unwrap_or(0.0),
+        }),
+        loads: pulses("base.load", &b.loads)?,
+    }))
+}
+
+/// The pulse tables `[[load]]` or `[[base.load]]` (`prefix`: `load`, `base.load`).
+fn pulses(prefix: &str, specs: &[LoadSpec]) -> Result<Vec<LoadPulse>, ModelError> {
+    specs
         .iter()
         .enumerate()
         .map(|(i, l)| {
             Ok(LoadPulse {
                 start: l.start,
                 duration: l.duration,
-                force: pair(&format!("load[{i}].force"), &l.force)?,
+                force: pair(&format!("{prefix}[{i}].force"), &l.force)?,
                 moment: l.moment.unwrap_or(0.0),
             })
         })

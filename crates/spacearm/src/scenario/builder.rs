@@ -3,6 +3,7 @@
 
 use crate::base::{BaseMotion, BaseRotation};
 use crate::error::ModelError;
+use crate::free_base::FreeBase;
 use crate::loads::LoadPulse;
 use crate::model::{Capture, Joint, Link, Method, Model};
 
@@ -96,7 +97,7 @@ impl ModelBuilder {
 
     /// The whole base motion (its disturbances are drawn again, from their parameters).
     pub fn base(mut self, base: &BaseMotion) -> Self {
-        self.spec.base = Some(base_spec(base));
+        self.spec.base = Some(base_spec(base, None));
         self
     }
 
@@ -105,7 +106,7 @@ impl ModelBuilder {
         self.base_table().rotation = base_spec(&BaseMotion {
             rotation: Some(rotation),
             ..BaseMotion::at_rest()
-        })
+        }, None)
         .rotation;
         self
     }
@@ -113,6 +114,20 @@ impl ModelBuilder {
     /// A constant base acceleration, world frame (m/s²).
     pub fn acceleration(mut self, acceleration: [f64; 2]) -> Self {
         self.base_table().acceleration = Some(acceleration.to_vec());
+        self
+    }
+
+    /// A free-floating base ([`FreeBase`]: `[base] free = true`, its body, initial rate,
+    /// attitude control and thruster pulses), replacing any prescribed acceleration and
+    /// rotation; the initial velocity of O and the disturbances (which must then be force or
+    /// torque channels) stay as set.
+    pub fn free_base(mut self, free_base: &FreeBase) -> Self {
+        let free = base_spec(&BaseMotion::at_rest(), Some(free_base));
+        let t = self.base_table();
+        (t.free, t.mass, t.inertia, t.mount, t.rate) =
+            (free.free, free.mass, free.inertia, free.mount, free.rate);
+        (t.attitude, t.loads) = (free.attitude, free.loads);
+        (t.acceleration, t.rotation) = (None, None);
         self
     }
 

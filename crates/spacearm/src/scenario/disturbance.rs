@@ -8,22 +8,32 @@ use crate::error::ModelError;
 
 use super::spec::DisturbanceSpec;
 
-/// One disturbance for a run of `duration` (s); `key` is the path of its table.
+/// One disturbance for a run of `duration` (s); `key` is the path of its table. A free base
+/// (`free`) takes the force and torque channels, a prescribed one the motion channels.
 pub(super) fn disturbance(
     key: &str,
     d: &DisturbanceSpec,
     duration: f64,
+    free: bool,
 ) -> Result<Disturbance, ModelError> {
+    let allowed = Channel::of_base(free);
     let channel = Channel::from_name(&d.channel).ok_or_else(|| {
         ModelError::invalid(
             format!("{key}.channel"),
             format!(
                 "unknown channel \"{}\"; expected one of {}",
                 d.channel,
-                quoted(Channel::ALL.map(Channel::name))
+                quoted(allowed.map(Channel::name))
             ),
         )
     })?;
+    if !allowed.contains(&channel) {
+        return Err(crate::validation::channel_of_other_base(
+            &format!("{key}.channel"),
+            channel,
+            free,
+        ));
+    }
     let kind = SpectrumKind::from_name(&d.spectrum).ok_or_else(|| {
         ModelError::invalid(
             format!("{key}.spectrum"),
@@ -77,3 +87,4 @@ fn spectrum(key: &str, kind: SpectrumKind, d: &DisturbanceSpec) -> Result<Spectr
         },
     })
 }
+

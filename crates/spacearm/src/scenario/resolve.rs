@@ -3,13 +3,14 @@
 //! not given), so that the resolved file reproduces the same model.
 
 use crate::base::BaseMotion;
+use crate::free_base::FreeBase;
 use crate::disturbance::{Disturbance, Spectrum};
 use crate::friction::Friction;
 use crate::loads::LoadPulse;
 use crate::model::{Analysis, Capture, Joint, Link, Model, Solver};
 
 use super::spec::{
-    AnalysisSpec, BaseSpec, CaptureSpec, DisturbanceSpec, FrictionSpec, InitialSpec, JointSpec,
+    AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, FrictionSpec, InitialSpec, JointSpec,
     LinkSpec, LoadSpec, RotationSpec, Scenario, SolverSpec,
 };
 
@@ -25,7 +26,7 @@ impl Model {
                 angles: Some(self.initial_angles.clone()),
                 rates: Some(self.initial_rates.clone()),
             }),
-            base: Some(base_spec(&self.base)),
+            base: Some(base_spec(&self.base, self.free_base.as_ref())),
             links: self.links.iter().map(link_spec).collect(),
             joints: self.joints.iter().map(joint_spec).collect(),
             loads: self.loads.iter().map(load_spec).collect(),
@@ -52,11 +53,27 @@ fn solver_spec(s: &Solver) -> SolverSpec {
     }
 }
 
-/// `[base]` with its rotation and disturbances.
-pub(super) fn base_spec(b: &BaseMotion) -> BaseSpec {
+/// `[base]` with its rotation and disturbances; for a free base its body, rate, attitude
+/// control and loads, and no prescribed acceleration.
+pub(super) fn base_spec(b: &BaseMotion, free: Option<&FreeBase>) -> BaseSpec {
     BaseSpec {
+        free: free.map(|_| true),
+        mass: free.map(|f| f.mass),
+        inertia: free.map(|f| f.inertia),
+        mount: free.map(|f| f.mount.to_vec()),
         velocity: Some(b.velocity.to_vec()),
-        acceleration: Some(b.acceleration.to_vec()),
+        rate: free.map(|f| f.rate),
+        attitude: free.and_then(|f| f.attitude).map(|a| AttitudeSpec {
+            kp: a.kp,
+            kd: a.kd,
+            target: Some(a.target),
+        }),
+        loads: free
+            .iter()
+            .flat_map(|f| &f.loads)
+            .map(load_spec)
+            .collect(),
+        acceleration: free.is_none().then(|| b.acceleration.to_vec()),
         rotation: b.rotation.map(|r| RotationSpec {
             rate_amplitude: r.rate_amplitude,
             frequency: r.frequency,

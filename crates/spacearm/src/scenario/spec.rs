@@ -118,14 +118,40 @@ pub struct InitialSpec {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BaseSpec {
+    /// `true`: a free-floating base (the keys `mass` … `load` apply); `false` (the default):
+    /// the prescribed base (`acceleration` and `rotation` apply).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free: Option<bool>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mount: Option<Vec<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub acceleration: Option<Vec<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation: Option<RotationSpec>,
     #[serde(default, rename = "disturbance", skip_serializing_if = "Vec::is_empty")]
     pub disturbances: Vec<DisturbanceSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<AttitudeSpec>,
+    #[serde(default, rename = "load", skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadSpec>,
+}
+
+/// `[base.attitude]`: a free base's PD attitude controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttitudeSpec {
+    pub kp: f64,
+    pub kd: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<f64>,
 }
 
 /// `[base.rotation]`.

@@ -6,9 +6,10 @@
 //! t_k = k/output_rate are interpolated by the method's dense output; a sample that falls exactly
 //! on an event time belongs to the piece that starts there (it shows the state just after).
 //!
-//! The integrated state is y = (θ, θ̇, W_load, W_base, D_friction): the last three are the work of
-//! the ender loads, the work of the base's inertial forces and the energy dissipated by friction,
-//! integrated alongside the motion (with tolerances that let them not influence the step size)
+//! The integrated state is y = (θ, θ̇, W_load, W_base, D_friction) (for a free base (q, q̇, …)
+//! with q = (x_O, y_O, θ₀, θ), [`crate::free_base`]): the last three are the work of the ender
+//! loads, the work of the base's inertial forces (a free base: of its actuators) and the energy
+//! dissipated by friction, integrated alongside the motion (with tolerances that let them not influence the step size)
 //! for the energy balance. Without energy columns ([`Output::Ender`]) they are left out and
 //! y = (θ, θ̇).
 //!
@@ -86,11 +87,19 @@ pub struct CaptureRecord {
     /// θ̇ before and after (rad/s).
     pub rates_before: Vec<f64>,
     pub rates_after: Vec<f64>,
-    /// Relative kinetic energy before and after (J).
+    /// Kinetic energy before and after (J): relative to the base for a prescribed base, the
+    /// system's in the inertial frame for a free one.
     pub kinetic_before: f64,
     pub kinetic_after: f64,
     /// Impulse received by the target, world frame (N·s); zero for a rate-continuous capture.
     pub target_impulse: [f64; 2],
+    /// (v_O,x, v_O,y, ω) before and after (m/s, rad/s): continuous for a prescribed base, jumps
+    /// with a plastic capture on a free base.
+    pub base_velocity_before: [f64; 3],
+    pub base_velocity_after: [f64; 3],
+    /// The system's momentum before (without the target) and after (with it).
+    pub momentum_before: crate::momentum::Momentum,
+    pub momentum_after: crate::momentum::Momentum,
 }
 
 /// A named table of sampled signals, one column per signal, all of the same length.
@@ -174,8 +183,9 @@ pub fn simulate_with_progress(
 
 /// Simulate `model` with `options`, reporting progress as [`simulate_with_progress`] does.
 ///
-/// The state is a fixed-size array for N ≤ 6 (the integration then allocates nothing per step
-/// or per sample) and a `Vec` beyond.
+/// The state is a fixed-size array for D ≤ 9 generalized coordinates (D = N for a prescribed
+/// base, N + 3 for a free one: N ≤ 6 links on a free base; the integration then allocates
+/// nothing per step or per sample) and a `Vec` beyond.
 pub fn simulate_with(
     model: &Model,
     options: &SimOptions,
@@ -215,21 +225,28 @@ fn run_at(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
     let selection = options.output.selection(model.n());
-    // energy columns integrate the three works too (2N + 3 components)
+    // energy columns integrate the three works too (2D + 3 components, D = N for a prescribed
+    // base, N + 3 for a free one)
     let works = selection.needs() >= crate::columns::Stage::Energy;
-    match (model.n(), works) {
+    match (model.dof(), works) {
         (1, true) => run_pieces::<[f64; 5]>(model, selection, times, progress),
         (2, true) => run_pieces::<[f64; 7]>(model, selection, times, progress),
         (3, true) => run_pieces::<[f64; 9]>(model, selection, times, progress),
         (4, true) => run_pieces::<[f64; 11]>(model, selection, times, progress),
         (5, true) => run_pieces::<[f64; 13]>(model, selection, times, progress),
         (6, true) => run_pieces::<[f64; 15]>(model, selection, times, progress),
+        (7, true) => run_pieces::<[f64; 17]>(model, selection, times, progress),
+        (8, true) => run_pieces::<[f64; 19]>(model, selection, times, progress),
+        (9, true) => run_pieces::<[f64; 21]>(model, selection, times, progress),
         (1, false) => run_pieces::<[f64; 2]>(model, selection, times, progress),
         (2, false) => run_pieces::<[f64; 4]>(model, selection, times, progress),
         (3, false) => run_pieces::<[f64; 6]>(model, selection, times, progress),
         (4, false) => run_pieces::<[f64; 8]>(model, selection, times, progress),
         (5, false) => run_pieces::<[f64; 10]>(model, selection, times, progress),
         (6, false) => run_pieces::<[f64; 12]>(model, selection, times, progress),
+        (7, false) => run_pieces::<[f64; 14]>(model, selection, times, progress),
+        (8, false) => run_pieces::<[f64; 16]>(model, selection, times, progress),
+        (9, false) => run_pieces::<[f64; 18]>(model, selection, times, progress),
         _ => run_pieces::<Vec<f64>>(model, selection, times, progress),
     }
 }

@@ -1,5 +1,5 @@
-//! The event-free pieces of a run: [0, T] cut at every pulse edge and capture, with the output
-//! samples each piece writes.
+//! The event-free pieces of a run: [0, T] cut at every pulse edge (ender pulses and a free
+//! base's thruster pulses) and capture, with the output samples each piece writes.
 
 use std::ops::Range;
 
@@ -17,9 +17,10 @@ pub(super) struct Piece {
 
 /// The pieces of `model`'s run, in order, for the output sample times `times`.
 pub(super) fn pieces(model: &Model, times: &[f64]) -> Vec<Piece> {
-    // event times: 0, T, every pulse edge, every capture, sorted and unique
+    // event times: 0, T, every pulse edge (ender and base loads), every capture, sorted and unique
     let mut events = vec![0.0, model.duration];
-    for p in &model.loads {
+    let base_loads = model.free_base.iter().flat_map(|fb| &fb.loads);
+    for p in model.loads.iter().chain(base_loads) {
         events.push(p.start);
         events.push(p.end());
     }

@@ -1,5 +1,7 @@
 //! The right-hand side handed to the integrator: y = (θ, θ̇[, W_load, W_base, D_friction]) and
-//! dy/dt = (θ̇, θ̈[, θ̇ᵀτ_load, θ̇ᵀτ_base, −θ̇ᵀτ_friction]) from one [`forward`] evaluation.
+//! dy/dt = (θ̇, θ̈[, θ̇ᵀτ_load, θ̇ᵀτ_base, −θ̇ᵀτ_friction]) from one [`forward`] evaluation; for a
+//! free base y = (q, q̇[, W_load, W_actuator, D_friction]) with q = (x_O, y_O, θ₀, θ) and the
+//! works of the ender loads and of the base's actuators in the inertial frame.
 
 use std::cell::RefCell;
 
@@ -8,6 +10,7 @@ use differential_equations::prelude::*;
 use crate::data::Data;
 use crate::dynamics::forward;
 use crate::error::SimError;
+use crate::free_base::{self, BASE_DOF};
 use crate::model::Model;
 use crate::state::StateVec;
 
@@ -37,6 +40,9 @@ impl<'a> Rhs<'a> {
 
     /// dy/dt at (t, y); records the first failed evaluation in `failure`.
     pub(super) fn eval(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        if self.model.free_base.is_some() {
+            return self.eval_free(t, y, dydt);
+        }
         let mut d = self.data.borrow_mut();
         let n = d.n;
         set_state(&mut d, t, y);
@@ -50,6 +56,25 @@ impl<'a> Rhs<'a> {
             dydt[2 * n] = dot(&d.tau_load);
             dydt[2 * n + 1] = dot(&d.tau_base);
             dydt[2 * n + 2] = -dot(&d.tau_friction);
+        }
+        if let Err(e) = result {
+            self.record(e);
+        }
+    }
+
+    /// dy/dt for a free base: y = (q, q̇[, W_load, W_actuator, D_friction]).
+    fn eval_free(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let mut d = self.data.borrow_mut();
+        let dim = d.n + BASE_DOF;
+        set_state_free(&mut d, t, y);
+        let result = free_base::forward(self.model, &mut d);
+        // dq/dt = q̇, dq̇/dt = q̈, and the power of loads, actuators and friction
+        dydt[..dim].copy_from_slice(&y[dim..2 * dim]);
+        dydt[dim..2 * dim].copy_from_slice(&d.free.a);
+        if dydt.len() > 2 * dim {
+            dydt[2 * dim] = free_base::load_power(&d);
+            dydt[2 * dim + 1] = free_base::actuator_power(&d);
+            dydt[2 * dim + 2] = -d.tau_friction.iter().zip(&d.v).map(|(f, v)| f * v).sum::<f64>();
         }
         if let Err(e) = result {
             self.record(e);
@@ -75,5 +100,29 @@ pub(super) fn set_state(d: &mut Data, t: f64, y: &[f64]) {
     for ((q, v), (&x, &xd)) in d.q.iter_mut().zip(&mut d.v).zip(yq.iter().zip(yv)) {
         *q = x;
         *v = xd;
+    }
+}
+
+/// Set the state of `d` to (t, q, q̇) for a free base: y = (x_O, y_O, θ₀, θ, v_O, ω, θ̇, …).
+#[inline]
+pub(super) fn set_state_free(d: &mut Data, t: f64, y: &[f64]) {
+    let n = d.n;
+    let dim = n + BASE_DOF;
+    d.t = t;
+    d.base_position_w = [y[0], y[1]];
+    d.base.angle = y[2];
+    d.q.copy_from_slice(&y[BASE_DOF..dim]);
+    d.base.velocity_w = [y[dim], y[dim + 1]];
+    d.base.rate = y[dim + 2];
+    d.v.copy_from_slice(&y[dim + BASE_DOF..2 * dim]);
+}
+
+/// Set the state of `d` for either kind of base.
+#[inline]
+pub(super) fn set_any_state(model: &Model, d: &mut Data, t: f64, y: &[f64]) {
+    if model.free_base.is_some() {
+        set_state_free(d, t, y);
+    } else {
+        set_state(d, t, y);
     }
 }

@@ -8,7 +8,7 @@ use crate::energy::EnergyBalance;
 use crate::error::SimError;
 use crate::model::Model;
 
-use super::rhs::set_state;
+use super::rhs::set_any_state;
 
 /// What a row needs besides the sample's state: the displacement's origin and the energy
 /// balance's reference values.
@@ -32,7 +32,7 @@ pub(super) fn write_row(
     selection: &Selection,
     columns: &mut [Vec<f64>],
 ) -> Result<(), SimError> {
-    set_state(d, t, y);
+    set_any_state(model, d, t, y);
     let needs = selection.needs();
     // the ender's displacement alone needs the base-frame kinematics only
     if needs == Stage::Displacement {
@@ -40,13 +40,22 @@ pub(super) fn write_row(
     }
     if needs >= Stage::Forward {
         forward(model, d)?;
+        // a prescribed base's position (a free base's is part of the state)
+        if model.free_base.is_none() {
+            d.base_position_w = model.base.position(t);
+        }
     }
+    let momentum = if needs >= Stage::Momentum {
+        crate::momentum::momentum(model, d)
+    } else {
+        crate::momentum::Momentum::default()
+    };
     if needs >= Stage::EnderMotion {
         ender_motion(model, d);
     }
     let energy = if needs >= Stage::Energy {
-        let n = d.n;
-        let works = [y[2 * n], y[2 * n + 1], y[2 * n + 2]];
+        let dof = model.dof();
+        let works = [y[2 * dof], y[2 * dof + 1], y[2 * dof + 2]];
         EnergyBalance::new(model, d, works, context.e0, context.capture_energy)
     } else {
         EnergyBalance::default()
@@ -63,6 +72,7 @@ pub(super) fn write_row(
         data: d,
         displacement,
         energy,
+        momentum,
     };
     selection.push_values(&sample, columns);
     Ok(())

@@ -4,7 +4,7 @@ use crate::capture;
 use crate::columns::{Selection, Stage};
 use crate::dop853::{Dop853, Stats};
 use crate::dynamics::forward;
-use crate::energy::{kinetic_energy, mechanical_energy};
+use crate::energy::{kinetic_energy_of, mechanical_energy};
 use crate::error::SimError;
 use crate::kinematics::rest_ender_base;
 use crate::loads::total_load;
@@ -14,7 +14,7 @@ use crate::state::StateVec;
 use super::grid::Grid;
 use super::integrate::{Tolerances, integrate};
 use super::pieces::Piece;
-use super::rhs::{Rhs, set_state};
+use super::rhs::{Rhs, set_any_state};
 use super::rows::{RowContext, write_row};
 use super::{CaptureRecord, Simulation, SolverStats, Trajectory};
 
@@ -23,8 +23,8 @@ pub(super) struct Run<'a, S> {
     model: &'a Model,
     selection: Selection,
     rhs: Rhs<'a>,
-    /// The integrated state at the start of the next piece: θ, θ̇ and, when energy columns are
-    /// selected, the works W_load, W_base, D_friction.
+    /// The integrated state at the start of the next piece: θ, θ̇ (a free base: q, q̇) and, when
+    /// energy columns are selected, the works W_load, W_base, D_friction.
     y: Vec<f64>,
     /// The output sample times (t_k = k / output_rate, or the caller's of `simulate_at`).
     times: Vec<f64>,
@@ -53,17 +53,28 @@ impl<'a, S: StateVec> Run<'a, S> {
         } else {
             0
         };
-        let y: Vec<f64> = model
-            .initial_angles
-            .iter()
-            .chain(&model.initial_rates)
-            .copied()
-            .chain(std::iter::repeat_n(0.0, works))
-            .collect();
+        let y: Vec<f64> = match &model.free_base {
+            // O at the origin, θ₀ = 0; v_O and ω at their initial values
+            Some(fb) => [0.0, 0.0, 0.0]
+                .iter()
+                .chain(&model.initial_angles)
+                .chain(&[model.base.velocity[0], model.base.velocity[1], fb.rate])
+                .chain(&model.initial_rates)
+                .copied()
+                .chain(std::iter::repeat_n(0.0, works))
+                .collect(),
+            None => model
+                .initial_angles
+                .iter()
+                .chain(&model.initial_rates)
+                .copied()
+                .chain(std::iter::repeat_n(0.0, works))
+                .collect(),
+        };
         let rhs = Rhs::new(model);
         let e0 = {
             let mut d = rhs.data.borrow_mut();
-            set_state(&mut d, 0.0, &y);
+            set_any_state(model, &mut d, 0.0, &y);
             forward(model, &mut d)?;
             mechanical_energy(model, &d)
         };
@@ -93,47 +104,62 @@ impl<'a, S: StateVec> Run<'a, S> {
         })
     }
 
-    /// Captures at `t`: merge each target into the last link (and jump θ̇ if plastic),
-    /// recording the jump of T_rel.
+    /// Captures at `t`: merge each target into the last link (and jump θ̇ if plastic; on a
+    /// free base q̇, conserving momentum), recording the jump of the kinetic energy.
     pub(super) fn apply_captures(&mut self, t: f64) -> Result<(), SimError> {
-        let (model, n) = (self.model, self.model.n());
+        let (model, n, dof) = (self.model, self.model.n(), self.model.dof());
         for c in model.captures.iter().filter(|c| c.time == t) {
             let mut d = self.rhs.data.borrow_mut();
-            set_state(&mut d, t, &self.y);
+            set_any_state(model, &mut d, t, &self.y);
             forward(model, &mut d)?;
-            let before = kinetic_energy(&d);
-            let rates_before = self.y[n..2 * n].to_vec();
+            let before = kinetic_energy_of(model, &d);
+            let rates_before = self.y[2 * dof - n..2 * dof].to_vec();
+            let base_velocity_before = base_velocity(&d);
+            let momentum_before = crate::momentum::momentum(model, &d);
             let mut impulse = [0.0; 2];
             if c.velocity.is_some() {
-                let r = capture::plastic_capture(&d, c);
-                self.y[n..2 * n].copy_from_slice(&r.rates_after);
-                impulse = r.target_impulse;
+                if model.free_base.is_some() {
+                    let r = capture::plastic_capture_free(&d, c);
+                    self.y[dof..2 * dof].copy_from_slice(&r.velocity_after);
+                    impulse = r.target_impulse;
+                } else {
+                    let r = capture::plastic_capture(&d, c);
+                    self.y[n..2 * n].copy_from_slice(&r.rates_after);
+                    impulse = r.target_impulse;
+                }
             }
             let last_link = d.bodies[n - 1];
             d.bodies[n - 1] = capture::attach(&last_link, c);
-            set_state(&mut d, t, &self.y);
+            set_any_state(model, &mut d, t, &self.y);
             forward(model, &mut d)?;
-            let after = kinetic_energy(&d);
+            let after = kinetic_energy_of(model, &d);
             self.row.capture_energy += after - before;
             self.captures.push(CaptureRecord {
                 time: t,
                 rates_before,
-                rates_after: self.y[n..2 * n].to_vec(),
+                rates_after: self.y[2 * dof - n..2 * dof].to_vec(),
                 kinetic_before: before,
                 kinetic_after: after,
                 target_impulse: impulse,
+                base_velocity_before,
+                base_velocity_after: base_velocity(&d),
+                momentum_before,
+                momentum_after: crate::momentum::momentum(model, &d),
             });
         }
         Ok(())
     }
 
-    /// The ender load acting on the piece that starts at `t` (pulses are constant between
-    /// events).
+    /// The ender load (and a free base's thruster load) acting on the piece that starts at `t`
+    /// (pulses are constant between events).
     pub(super) fn set_load(&mut self, t: f64) {
         let (f, m) = total_load(&self.model.loads, t);
         let mut d = self.rhs.data.borrow_mut();
         d.force_w = f;
         d.moment = m;
+        if let Some(fb) = &self.model.free_base {
+            (d.base_force_w, d.base_moment) = total_load(&fb.loads, t);
+        }
     }
 
     /// Integrate `piece`, collecting the states at its samples and at its end.
@@ -261,4 +287,9 @@ impl<'a, S: StateVec> Run<'a, S> {
     pub(super) fn times(&self) -> &[f64] {
         &self.times
     }
+}
+
+/// (v_O,x, v_O,y, ω) of `d`.
+fn base_velocity(d: &crate::data::Data) -> [f64; 3] {
+    [d.base.velocity_w[0], d.base.velocity_w[1], d.base.rate]
 }

@@ -1,0 +1,235 @@
+//! The linear model of a free-floating base about rest, with its rigid-body modes taken out.
+//!
+//! # Operating point
+//!
+//! θ = θ_rest, every rate zero, O at the origin and the base angle at the attitude target θ*
+//! (0 without attitude control), no load; with [`Attached::Captured`] every target merged into
+//! the last link first.
+//!
+//! # Rigid and elastic coordinates
+//!
+//! Linearized, the free base's equations (`crate::free_base`) are
+//! M δq̈ + C δq̇ + K δq = G u with q = (x_O, y_O, θ₀, θ), M the D×D mass matrix at rest,
+//! K = diag(0, 0, k_p, kᵢ), C = diag(0, 0, k_d, cᵢ) (friction by the [`Linearization`] rule).
+//! The translation (x_O, y_O), and the rotation θ₀ when there is no attitude control, meet no
+//! spring and no damper: they are **rigid** coordinates r; the others are **elastic**
+//! coordinates e. The rigid rows M_rr r̈ + M_re ë = G_r u give r̈ algebraically, and
+//! substituting it leaves the exact model of e:
+//!
+//! ```text
+//! M_red ë + C_e ė + K_e e = G_red u
+//! M_red = M_ee − M_er M_rr⁻¹ M_re,     G_red = G_e − M_er M_rr⁻¹ G_r
+//! ```
+//!
+//! M_red is the arm's (and the attitude's) inertia with the base free to recoil: it is smaller
+//! than the prescribed-base M(θ) (M_er M_rr⁻¹ M_re ⪰ 0), so the flexible modes lie above the
+//! prescribed base's and approach them as m_B, I_B → ∞ (tests/free_base_linear.rs). The
+//! outputs (θᵢ, `ender_dx`, `ender_dy` in the base frame, and θ₀ when it is elastic) do not
+//! depend on r, so the reduced model gives them exactly. The rigid coordinates are reported as
+//! [`RigidMode`]s (0 Hz): `translation_x`, `translation_y` (O moves, nothing turns) and, without
+//! attitude control, `rotation` (the rigid system turns about its centre of mass).
+//!
+//! # Inputs (columns of G, at the operating point)
+//!
+//! | input | unit | G column (x, y, θ₀ rows; joint rows) |
+//! |---|---|---|
+//! | `base.force_x`, `base.force_y` | N | e_x or e_y; p_CB × e; 0 |
+//! | `base.torque` | N·m | 0, 0, 1; 0 |
+//! | `load.force_x`, `load.force_y` | N | e; (p_E − O) × e; J_Eᵀ e |
+//! | `load.moment` | N·m | 0, 0, 1; 1 |
+//!
+//! The load columns come from [`crate::dynamics::load_torque`] with unit loads; the base rows
+//! of the load are its force and its moment about O (= τ_load,1).
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::free_base::{self, BASE_DOF};
+use crate::linearize::{
+    Attached, Input, LinearModel, LinearizeError, Linearization, RigidMode, links_of,
+    rest_angles, rest_data,
+};
+use crate::model::Model;
+
+/// Linearize a free base's `model` about rest (module docs); for a prescribed base, see
+/// [`crate::linearize::linearize`].
+pub fn linearize(
+    model: &Model,
+    rule: Linearization,
+    attached: Attached,
+) -> Result<LinearModel, LinearizeError> {
+    let fb = model
+        .free_base
+        .as_ref()
+        .ok_or(LinearizeError::SingularMassMatrix)?;
+    let links = links_of(model, attached)?;
+    let n = links.len();
+    let dim = n + BASE_DOF;
+    let rest = rest_angles(model);
+    let angle = fb.attitude.map_or(0.0, |a| a.target);
+
+    // M at rest (D×D), from the free base's stages
+    let mut d = rest_data(model, &links, &rest);
+    d.base.angle = angle;
+    crate::dynamics::kinematics(model, &mut d);
+    crate::dynamics::mass_matrix(model, &mut d);
+    d.free.com_w = fb.com_from_origin(angle);
+    free_base::mass_matrix(model, &mut d);
+    let m_full = DMatrix::from_row_slice(dim, dim, &d.free.mass_matrix);
+
+    // K, C: the attitude controller on θ₀, the joints on θ
+    let (kp, kd) = fb.attitude.map_or((0.0, 0.0), |a| (a.kp, a.kd));
+    let k_full: Vec<f64> = [0.0, 0.0, kp]
+        .into_iter()
+        .chain(model.joints.iter().map(|j| j.stiffness))
+        .collect();
+    let c_full: Vec<f64> = [0.0, 0.0, kd]
+        .into_iter()
+        .chain(model.joints.iter().map(|j| rule.damping(&j.friction)))
+        .collect();
+
+    // G (D×6), the columns of Input::FREE
+    let mut g = DMatrix::zeros(dim, Input::FREE.len());
+    let p = d.free.com_w;
+    for (col, input) in Input::FREE.into_iter().enumerate() {
+        let column: Vec<f64> = match input {
+            Input::BaseForceX => vec_with(dim, &[(0, 1.0), (2, -p[1])]),
+            Input::BaseForceY => vec_with(dim, &[(1, 1.0), (2, p[0])]),
+            Input::BaseTorque => vec_with(dim, &[(2, 1.0)]),
+            _ => {
+                (d.force_w, d.moment) = match input {
+                    Input::LoadForceX => ([1.0, 0.0], 0.0),
+                    Input::LoadForceY => ([0.0, 1.0], 0.0),
+                    _ => ([0.0, 0.0], 1.0),
+                };
+                crate::dynamics::load_torque(model, &mut d);
+                [d.force_w[0], d.force_w[1], d.tau_load[0]]
+                    .into_iter()
+                    .chain(d.tau_load.iter().copied())
+                    .collect()
+            }
+        };
+        for (i, x) in column.into_iter().enumerate() {
+            g[(i, col)] = x;
+        }
+    }
+
+    // rigid r and elastic e coordinates
+    let rigid: Vec<usize> = if fb.attitude.is_some() {
+        vec![0, 1]
+    } else {
+        vec![0, 1, 2]
+    };
+    let elastic: Vec<usize> = (0..dim).filter(|i| !rigid.contains(i)).collect();
+    let pick = |m: &DMatrix<f64>, rows: &[usize], cols: &[usize]| {
+        DMatrix::from_fn(rows.len(), cols.len(), |i, j| m[(rows[i], cols[j])])
+    };
+    let all: Vec<usize> = (0..Input::FREE.len()).collect();
+    let m_rr = pick(&m_full, &rigid, &rigid);
+    let m_re = pick(&m_full, &rigid, &elastic);
+    let m_ee = pick(&m_full, &elastic, &elastic);
+    let (g_r, g_e) = (pick(&g, &rigid, &all), pick(&g, &elastic, &all));
+    // M_red = M_ee − M_er M_rr⁻¹ M_re, G_red = G_e − M_er M_rr⁻¹ G_r
+    let rr = m_rr
+        .cholesky()
+        .ok_or(LinearizeError::SingularMassMatrix)?;
+    let mass = &m_ee - m_re.transpose() * rr.solve(&m_re);
+    let g_red = &g_e - m_re.transpose() * rr.solve(&g_r);
+    let ne = elastic.len();
+    let diag = |v: &[f64]| DMatrix::from_diagonal(&DVector::from_iterator(ne, elastic.iter().map(|&i| v[i])));
+    let (stiffness, damping) = (diag(&k_full), diag(&c_full));
+
+    // A = [[0, I], [−M⁻¹K, −M⁻¹C]],  B = [[0], [M⁻¹G]]
+    let chol = mass
+        .clone()
+        .cholesky()
+        .ok_or(LinearizeError::SingularMassMatrix)?;
+    let (mk, mc, mg) = (chol.solve(&stiffness), chol.solve(&damping), chol.solve(&g_red));
+    let ni = Input::FREE.len();
+    let mut a = DMatrix::zeros(2 * ne, 2 * ne);
+    a.view_mut((0, ne), (ne, ne)).fill_with_identity();
+    a.view_mut((ne, 0), (ne, ne)).copy_from(&(-mk));
+    a.view_mut((ne, ne), (ne, ne)).copy_from(&(-mc));
+    let mut b = DMatrix::zeros(2 * ne, ni);
+    b.view_mut((ne, 0), (ne, ni)).copy_from(&mg);
+
+    // y = (θ₀ if elastic, δθ, J_E,base δθ): the ender Jacobian in the base frame (θ₀ = 0)
+    let mut db = rest_data(model, &links, &rest);
+    crate::dynamics::kinematics(model, &mut db);
+    let mut jac = vec![0.0; 2 * n];
+    crate::kinematics::ender_jacobian_world(&db, &mut jac);
+    let joint0 = ne - n;
+    let outputs: Vec<String> = (joint0 == 1)
+        .then(|| "base_angle".to_string())
+        .into_iter()
+        .chain((1..=n).map(|i| format!("theta{i}")))
+        .chain(["ender_dx".to_string(), "ender_dy".to_string()])
+        .collect();
+    let mut c = DMatrix::zeros(outputs.len(), 2 * ne);
+    c.view_mut((0, 0), (ne, ne)).fill_with_identity();
+    for j in 0..n {
+        c[(ne, joint0 + j)] = jac[j];
+        c[(ne + 1, joint0 + j)] = jac[n + j];
+    }
+    let coordinates: Vec<String> = (joint0 == 1)
+        .then(|| "base_angle".to_string())
+        .into_iter()
+        .chain((1..=n).map(|i| format!("theta{i}")))
+        .collect();
+    let rates: Vec<String> = (joint0 == 1)
+        .then(|| "base_rate".to_string())
+        .into_iter()
+        .chain((1..=n).map(|i| format!("theta{i}_dot")))
+        .collect();
+
+    // the rigid-body modes: O translates; the rigid system turns about its centre of mass
+    let (centre, _) = {
+        let mut dc = rest_data(model, &links, &rest);
+        dc.base.angle = angle;
+        crate::dynamics::kinematics(model, &mut dc);
+        crate::momentum::centre_of_mass(model, &dc)
+    };
+    let mut rigid_modes = vec![
+        RigidMode {
+            name: "translation_x",
+            shape: vec_with(dim, &[(0, 1.0)]),
+        },
+        RigidMode {
+            name: "translation_y",
+            shape: vec_with(dim, &[(1, 1.0)]),
+        },
+    ];
+    if fb.attitude.is_none() {
+        // δO = δθ₀ ẑ × (O − c), O at the origin
+        let s = vec_with(dim, &[(0, centre[1]), (1, -centre[0]), (2, 1.0)]);
+        let norm = s.iter().map(|x| x * x).sum::<f64>().sqrt();
+        rigid_modes.push(RigidMode {
+            name: "rotation",
+            shape: s.iter().map(|x| x / norm).collect(),
+        });
+    }
+
+    Ok(LinearModel {
+        linearization: rule,
+        state: coordinates.into_iter().chain(rates).collect(),
+        inputs: Input::FREE.to_vec(),
+        d: DMatrix::zeros(outputs.len(), ni),
+        outputs,
+        a,
+        b,
+        c,
+        mass,
+        stiffness,
+        damping,
+        input_forces: g_red,
+        rigid_modes,
+    })
+}
+
+/// A vector of length `len`, zero but for `entries` (index, value).
+fn vec_with(len: usize, entries: &[(usize, f64)]) -> Vec<f64> {
+    let mut v = vec![0.0; len];
+    for &(i, x) in entries {
+        v[i] = x;
+    }
+    v
+}

@@ -1,0 +1,98 @@
+//! Linear and angular momentum of the system, and its centre of mass.
+//!
+//! Summed body by body, from the kinematics of [`crate::dynamics::kinematics`] and the
+//! velocities in [`Data`] (independently of the mass matrix, so that the identity
+//! P = M q̇ (base rows) is a check, `tests/free_base.rs`):
+//!
+//! ```text
+//! Ω_k  = ω + Σ_{j≤k} θ̇_j                               (absolute rate of link k)
+//! v_Ck = v_O + Σ_{j<k} Ω_j l_j e⊥(φ_j) + Ω_k c_k e⊥(φ_k)
+//! P    = Σ m v_C                                         (N·s)
+//! L    = Σ [I Ω + m (r_C × v_C)]                         (N·m·s, about the world origin)
+//! ```
+//!
+//! with r_C = r_O + (p_C − O) the world position. The sums run over the links with their
+//! captured targets (`d.bodies`) and, for a free base, the base body (v_CB = v_O + ω ẑ × p_CB,
+//! angular momentum I_B ω). For a prescribed base the base's own momentum is not modelled
+//! (its mass is not part of the model): the sums are those of the arm alone.
+//!
+//! Without external loads or attitude control, a free base conserves P and L exactly (the
+//! joint springs and friction are internal); P = m ċ, so the centre of mass c moves uniformly.
+
+use crate::data::Data;
+use crate::model::Model;
+
+/// The momentum of the system (or of the arm, for a prescribed base).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Momentum {
+    /// P (N·s), world frame.
+    pub linear: [f64; 2],
+    /// L_z (N·m·s) about the world origin.
+    pub angular: f64,
+}
+
+/// The momentum at the state of `d` (base position, velocity and rate in `d.base_position_w`
+/// and `d.base`, θ̇ in `d.v`), from the kinematics (stage 2) in `d`.
+pub fn momentum(model: &Model, d: &Data) -> Momentum {
+    let mut p = [0.0; 2];
+    let mut l = 0.0;
+    let r_o = d.base_position_w;
+    let v_o = d.base.velocity_w;
+    // one body: P += m v, L += I Ω + m r × v
+    let mut add = |mass: f64, inertia: f64, rate: f64, r: [f64; 2], v: [f64; 2]| {
+        p[0] += mass * v[0];
+        p[1] += mass * v[1];
+        l += inertia * rate + mass * (r[0] * v[1] - r[1] * v[0]);
+    };
+    if let Some(fb) = &model.free_base {
+        let c = fb.com_from_origin(d.base.angle);
+        let w = d.base.rate;
+        let v = [v_o[0] - w * c[1], v_o[1] + w * c[0]];
+        add(fb.mass, fb.inertia, w, [r_o[0] + c[0], r_o[1] + c[1]], v);
+    }
+    // the links: the velocity of joint k accumulates Ω_j l_j e⊥(φ_j)
+    let mut omega = d.base.rate;
+    let mut v_joint = v_o;
+    for k in 0..d.n {
+        omega += d.v[k];
+        let (c, s) = (d.cos_w[k], d.sin_w[k]);
+        let b = &d.bodies[k];
+        let r = [
+            r_o[0] + d.joint_w[k][0] + b.com * c,
+            r_o[1] + d.joint_w[k][1] + b.com * s,
+        ];
+        let v = [v_joint[0] - omega * b.com * s, v_joint[1] + omega * b.com * c];
+        add(b.mass, b.inertia, omega, r, v);
+        let len = model.links[k].length;
+        v_joint = [v_joint[0] - omega * len * s, v_joint[1] + omega * len * c];
+    }
+    Momentum {
+        linear: p,
+        angular: l,
+    }
+}
+
+/// The centre of mass of the system (world, m) and its total mass (kg), at the state of `d`
+/// (the bodies of [`momentum`]).
+pub fn centre_of_mass(model: &Model, d: &Data) -> ([f64; 2], f64) {
+    let r_o = d.base_position_w;
+    let mut m = 0.0;
+    let mut s = [0.0; 2];
+    if let Some(fb) = &model.free_base {
+        let c = fb.com_from_origin(d.base.angle);
+        m += fb.mass;
+        s[0] += fb.mass * (r_o[0] + c[0]);
+        s[1] += fb.mass * (r_o[1] + c[1]);
+    }
+    for k in 0..d.n {
+        let b = &d.bodies[k];
+        let r = [
+            r_o[0] + d.joint_w[k][0] + b.com * d.cos_w[k],
+            r_o[1] + d.joint_w[k][1] + b.com * d.sin_w[k],
+        ];
+        m += b.mass;
+        s[0] += b.mass * r[0];
+        s[1] += b.mass * r[1];
+    }
+    ([s[0] / m, s[1] / m], m)
+}
