@@ -37,6 +37,7 @@ use pyo3::types::PyDict;
 mod convert;
 mod ensemble;
 mod errors;
+mod free_base;
 mod key_path;
 mod pool;
 mod result;

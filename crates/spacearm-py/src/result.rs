@@ -159,8 +159,10 @@ impl SimResult {
     }
 
     /// One dict per capture, in time order: `time` (s), `rates_before`, `rates_after` (rad/s,
-    /// lists of N), `kinetic_before`, `kinetic_after` (J, relative to the base) and
-    /// `target_impulse` (N·s, [x, y], world frame; zero for a rate-continuous capture).
+    /// lists of N), `kinetic_before`, `kinetic_after` (J, relative to the base; a free base:
+    /// inertial), `target_impulse` (N·s, [x, y], world frame; zero for a rate-continuous
+    /// capture), `base_velocity_before`, `base_velocity_after` ([v_Ox, v_Oy, ω]) and
+    /// `momentum_before`, `momentum_after` ([P_x, P_y, L_z about the world origin]).
     #[getter]
     fn captures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let list = PyList::empty(py);
@@ -172,6 +174,11 @@ impl SimResult {
             d.set_item("kinetic_before", c.kinetic_before)?;
             d.set_item("kinetic_after", c.kinetic_after)?;
             d.set_item("target_impulse", c.target_impulse.to_vec())?;
+            d.set_item("base_velocity_before", c.base_velocity_before.to_vec())?;
+            d.set_item("base_velocity_after", c.base_velocity_after.to_vec())?;
+            let m = |p: &spacearm::Momentum| vec![p.linear[0], p.linear[1], p.angular];
+            d.set_item("momentum_before", m(&c.momentum_before))?;
+            d.set_item("momentum_after", m(&c.momentum_after))?;
             list.append(d)?;
         }
         Ok(list)
@@ -329,7 +336,22 @@ impl SimResult {
                         .ok_or_else(|| PyKeyError::new_err(k.to_string()))
                 };
                 let impulse: Vec<f64> = get("target_impulse")?.extract()?;
+                let three = |k: &str| -> PyResult<[f64; 3]> {
+                    let v: Vec<f64> = get(k)?.extract()?;
+                    Ok(std::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0)))
+                };
+                let momentum = |k: &str| -> PyResult<spacearm::Momentum> {
+                    let [x, y, l] = three(k)?;
+                    Ok(spacearm::Momentum {
+                        linear: [x, y],
+                        angular: l,
+                    })
+                };
                 Ok(CaptureRecord {
+                    base_velocity_before: three("base_velocity_before")?,
+                    base_velocity_after: three("base_velocity_after")?,
+                    momentum_before: momentum("momentum_before")?,
+                    momentum_after: momentum("momentum_after")?,
                     time: get("time")?.extract()?,
                     rates_before: get("rates_before")?.extract()?,
                     rates_after: get("rates_after")?.extract()?,

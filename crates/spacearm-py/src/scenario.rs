@@ -7,7 +7,7 @@ use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use spacearm::linearize::{Attached, FrfInput, Linearization, LinearizeError};
+use spacearm::linearize::{Attached, Linearization, LinearizeError};
 use spacearm::modes::Mode;
 use spacearm::{Model, Output, SimOptions};
 
@@ -364,14 +364,16 @@ impl PyScenario {
         } else {
             Attached::Bare
         };
-        let input_ = FrfInput::from_name(input).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "unknown input {input:?}; expected one of {}",
-                FrfInput::names().join(", ")
-            ))
-        })?;
         let lin =
             spacearm::linearize::linearize(&self.model, rule, attached).map_err(linearize_error)?;
+        // the inputs of this scenario's kind of base (a free base: base.force_x, … base.torque)
+        let input_ = lin.frf_input(input).ok_or_else(|| {
+            let names: Vec<&str> = lin.frf_inputs().iter().map(|i| i.name()).collect();
+            PyValueError::new_err(format!(
+                "unknown input {input:?} for this scenario's base; expected one of {}",
+                names.join(", ")
+            ))
+        })?;
         let row = lin.output_index(output).ok_or_else(|| {
             PyValueError::new_err(format!(
                 "unknown output {output:?}; expected one of {}",
@@ -393,6 +395,63 @@ impl PyScenario {
                 PyTuple::new(py, [self.model.to_toml()])?.into_any(),
             ],
         )
+    }
+
+    /// True when the base is free-floating (`[base] free = true`).
+    #[getter]
+    fn is_free(&self) -> bool {
+        self.model.is_free()
+    }
+
+    /// The generalized Jacobian J* of a free base (Umetani & Yoshida): the 3×N matrix that
+    /// maps joint rates to the ender's velocity (rows v_x, v_y, world frame, m/s per rad/s) and
+    /// the last link's angular rate (row 3) when the base moves so that the total momentum is
+    /// zero, at joint angles `angles` (N, rad) and base angle `base_angle` (rad); with
+    /// `captured`, every target attached. Raises `ValueError` for a prescribed base or a wrong
+    /// number of angles.
+    #[pyo3(signature = (angles, base_angle = 0.0, captured = false))]
+    fn generalized_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        angles: Vec<f64>,
+        base_angle: f64,
+        captured: bool,
+    ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let n = angles.len();
+        let state = spacearm::momentum::SystemState {
+            base_angle,
+            angles,
+            rates: vec![0.0; n],
+            captured,
+            ..Default::default()
+        };
+        crate::free_base::generalized_jacobian(py, &self.model, &state)
+    }
+
+    /// The system's momentum at a state: `{"linear": (P_x, P_y), "angular": L}` (N·s, world
+    /// frame; N·m·s about the world origin) of base, arm and (with `captured`) targets, for
+    /// joint angles and rates (N each) and the base's state `base`, a dict with any of
+    /// `position` (O, world, m), `angle` (rad), `velocity` (O's, world, m/s) and `rate` (rad/s),
+    /// all zero by default. For a prescribed base: the arm's momentum on a base moving so (the
+    /// base's own mass is not part of that model). Raises `ValueError` for a wrong number of
+    /// values and `KeyError` for an unknown key of `base`.
+    #[pyo3(signature = (angles, rates, base = None, captured = false))]
+    fn momentum<'py>(
+        &self,
+        py: Python<'py>,
+        angles: Vec<f64>,
+        rates: Vec<f64>,
+        base: Option<&Bound<'py, PyDict>>,
+        captured: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mut state = spacearm::momentum::SystemState {
+            angles,
+            rates,
+            captured,
+            ..Default::default()
+        };
+        crate::free_base::read_base(base, &mut state)?;
+        crate::free_base::momentum(py, &self.model, &state)
     }
 
     fn __repr__(&self) -> String {

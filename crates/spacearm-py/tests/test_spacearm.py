@@ -368,3 +368,101 @@ def test_ctrl_c_stops_a_run_with_keyboard_interrupt(paper):
     finally:
         timer.cancel()
     assert time.perf_counter() - start < 0.5
+
+
+# --- the free-floating base ----------------------------------------------------------------
+
+FREE = """
+name = "free"
+duration = 0.5
+output_rate = 200.0
+[initial]
+angles = [0.3, -0.5]
+rates = [1.5, -2.0]
+[base]
+free = true
+mass = 12.0
+inertia = 0.3
+mount = [0.15, 0.04]
+velocity = [0.2, -0.1]
+rate = 0.4
+"""
+
+
+def test_a_free_base_conserves_the_momentum_it_reports():
+    s = spacearm.loads(FREE)
+    assert s.is_free and not spacearm.paper_scenarios()["E1-I1"].is_free
+    r = s.simulate()
+    for name in ("momentum_x", "momentum_y", "angular_momentum"):
+        assert np.ptp(r[name]) < 1e-9 * max(1.0, np.max(np.abs(r[name])))
+    # Scenario.momentum at the last sample equals the columns
+    k = len(r) - 1
+    p = s.momentum(
+        [r["theta1"][k], r["theta2"][k]],
+        [r["theta1_dot"][k], r["theta2_dot"][k]],
+        base={
+            "position": (r["base_x"][k], r["base_y"][k]),
+            "angle": r["base_angle"][k],
+            "velocity": (r["base_vx"][k], r["base_vy"][k]),
+            "rate": r["base_rate"][k],
+        },
+    )
+    assert p["linear"] == pytest.approx((r["momentum_x"][k], r["momentum_y"][k]), abs=1e-14)
+    assert p["angular"] == pytest.approx(r["angular_momentum"][k], abs=1e-14)
+    with pytest.raises(KeyError):
+        s.momentum([0.0, 0.0], [0.0, 0.0], base={"spin": 1.0})
+    with pytest.raises(ValueError):
+        s.momentum([0.0], [0.0])
+
+
+def test_the_generalized_jacobian_gives_the_ender_velocity_at_zero_momentum():
+    s = spacearm.loads(FREE)
+    angles, rates = [0.3, -0.5], np.array([1.5, -2.0])
+    j = s.generalized_jacobian(angles)
+    assert j.shape == (3, 2)
+    # choose the base velocity that zeroes the momentum (momentum is linear in the velocities)
+    def mom(vb):
+        p = s.momentum(angles, list(rates), base={"velocity": (vb[0], vb[1]), "rate": vb[2]})
+        return np.array([p["linear"][0], p["linear"][1], p["angular"]])
+    m0 = mom(np.zeros(3))
+    cols = np.column_stack([mom(e) - m0 for e in np.eye(3)])
+    vb = np.linalg.solve(cols, -m0)
+    assert np.max(np.abs(mom(vb))) < 1e-12
+    # the ender's world velocity from a free simulation started there: 4th-order one-sided
+    # differences of its position (as tests/free_base_laws.rs does)
+    vx, vy, w = (float(x) for x in vb)
+    text = FREE.replace("velocity = [0.2, -0.1]", f"velocity = [{vx!r}, {vy!r}]").replace(
+        "rate = 0.4", f"rate = {w!r}"
+    )
+    h = 1e-5
+    text = text.replace("duration = 0.5", f"duration = {4 * h!r}").replace(
+        "output_rate = 200.0", f"output_rate = {1 / h!r}"
+    )
+    text += "\n[solver]\nrtol = 1e-14\natol = 1e-16\n"
+    r = spacearm.loads(text).simulate()
+    assert len(r) == 5
+    # ender world position from the base and the joint angles (paper arm: l = 0.15)
+    def ender(k):
+        a1 = r["base_angle"][k] + r["theta1"][k]
+        a2 = a1 + r["theta2"][k]
+        return np.array([
+            r["base_x"][k] + 0.15 * (math.cos(a1) + math.cos(a2)),
+            r["base_y"][k] + 0.15 * (math.sin(a1) + math.sin(a2)),
+        ])
+    p = [ender(k) for k in range(5)]
+    fd = (-25 * p[0] + 48 * p[1] - 36 * p[2] + 16 * p[3] - 3 * p[4]) / (12 * h)
+    assert fd == pytest.approx(j[:2] @ rates, abs=1e-8)
+    with pytest.raises(ValueError):
+        spacearm.paper_scenarios()["E1-I1"].generalized_jacobian([0.0, 0.0])
+
+
+def test_the_free_base_example_in_docs_python_md_runs(capsys, monkeypatch):
+    text = DOCS.read_text()
+    example = text.split("### The free-floating base", 1)[1].split("```python\n", 1)[1]
+    example = example.split("```", 1)[0]
+    monkeypatch.chdir(REPO)
+    exec(compile(example, str(DOCS), "exec"), {})
+    out = capsys.readouterr().out.splitlines()
+    p0, p1 = (float(x) for x in out[0].split())
+    assert p1 - p0 == pytest.approx(20.0, rel=1e-9)  # the pulse (0, 100) N for 0.2 s
+    assert out[1].startswith("[")

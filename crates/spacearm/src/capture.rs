@@ -136,7 +136,11 @@ pub fn plastic_capture_free(d: &Data, target: &Capture) -> FreeCaptureImpulse {
         jt[2 * dim + c] = 1.0;
     }
     let mt = [target.mass, target.mass, target.inertia];
-    let pt_mom = [target.mass * vt[0], target.mass * vt[1], target.inertia * target.angular_velocity];
+    let pt_mom = [
+        target.mass * vt[0],
+        target.mass * vt[1],
+        target.inertia * target.angular_velocity,
+    ];
     // rhs = M⁻ q̇⁻ + J_tᵀ p_t ;  M⁺ = M⁻ + J_tᵀ M_t J_t
     let mut qd = vec![0.0; dim];
     crate::free_base::generalized_velocity(d, &mut qd);

@@ -263,8 +263,8 @@ pub fn acceleration(_model: &Model, d: &mut Data) -> Result<(), SimError> {
         d.free.a[b] = d.free.load_base[b] + d.free.actuator[b] - d.free.bias[b];
     }
     for i in 0..n {
-        d.free.a[BASE_DOF + i] = d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i]
-            - d.free.bias[BASE_DOF + i];
+        d.free.a[BASE_DOF + i] =
+            d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] - d.free.bias[BASE_DOF + i];
     }
     if !linalg::cholesky(&d.free.mass_matrix, dim, &mut d.free.mass_chol) {
         return Err(SimError::NonFinite {
@@ -365,7 +365,10 @@ pub fn generalized_jacobian(d: &Data, out: &mut [f64]) {
     let mbb: [f64; 9] = std::array::from_fn(|k| m[(k / 3) * dim + k % 3]);
     let mut l = [0.0; 9];
     let ok = linalg::cholesky(&mbb, 3, &mut l);
-    debug_assert!(ok, "the base block of a validated model is positive definite");
+    debug_assert!(
+        ok,
+        "the base block of a validated model is positive definite"
+    );
     let pe = d.ender_w;
     for j in 0..n {
         let mut x = [m[3 + j], m[dim + 3 + j], m[2 * dim + 3 + j]];
@@ -376,4 +379,24 @@ pub fn generalized_jacobian(d: &Data, out: &mut [f64]) {
         out[n + j] = r[0] - (x[1] + pe[0] * x[2]);
         out[2 * n + j] = 1.0 - x[2];
     }
+}
+
+/// J* (3×N, row-major: rows v_x, v_y of the ender and Ω_N) of a free base at the base angle and
+/// joint angles of `s` (its velocities and position do not enter); see
+/// [`generalized_jacobian`].
+pub fn generalized_jacobian_at(
+    model: &Model,
+    s: &crate::momentum::SystemState,
+) -> Result<Vec<f64>, crate::momentum::StateError> {
+    let fb = model
+        .free_base
+        .as_ref()
+        .ok_or(crate::momentum::StateError::NotFree)?;
+    let mut d = crate::momentum::data_at(model, s)?;
+    d.free.com_w = fb.com_from_origin(d.base.angle);
+    inertia::mass_matrix(model, &mut d);
+    mass_matrix(model, &mut d);
+    let mut out = vec![0.0; 3 * d.n];
+    generalized_jacobian(&d, &mut out);
+    Ok(out)
 }

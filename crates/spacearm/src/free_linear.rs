@@ -45,8 +45,8 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::free_base::{self, BASE_DOF};
 use crate::linearize::{
-    Attached, Input, LinearModel, LinearizeError, Linearization, RigidMode, links_of,
-    rest_angles, rest_data,
+    Attached, Input, LinearModel, Linearization, LinearizeError, RigidMode, links_of, rest_angles,
+    rest_data,
 };
 use crate::model::Model;
 
@@ -129,13 +129,13 @@ pub fn linearize(
     let m_ee = pick(&m_full, &elastic, &elastic);
     let (g_r, g_e) = (pick(&g, &rigid, &all), pick(&g, &elastic, &all));
     // M_red = M_ee − M_er M_rr⁻¹ M_re, G_red = G_e − M_er M_rr⁻¹ G_r
-    let rr = m_rr
-        .cholesky()
-        .ok_or(LinearizeError::SingularMassMatrix)?;
+    let rr = m_rr.cholesky().ok_or(LinearizeError::SingularMassMatrix)?;
     let mass = &m_ee - m_re.transpose() * rr.solve(&m_re);
     let g_red = &g_e - m_re.transpose() * rr.solve(&g_r);
     let ne = elastic.len();
-    let diag = |v: &[f64]| DMatrix::from_diagonal(&DVector::from_iterator(ne, elastic.iter().map(|&i| v[i])));
+    let diag = |v: &[f64]| {
+        DMatrix::from_diagonal(&DVector::from_iterator(ne, elastic.iter().map(|&i| v[i])))
+    };
     let (stiffness, damping) = (diag(&k_full), diag(&c_full));
 
     // A = [[0, I], [−M⁻¹K, −M⁻¹C]],  B = [[0], [M⁻¹G]]
@@ -143,7 +143,11 @@ pub fn linearize(
         .clone()
         .cholesky()
         .ok_or(LinearizeError::SingularMassMatrix)?;
-    let (mk, mc, mg) = (chol.solve(&stiffness), chol.solve(&damping), chol.solve(&g_red));
+    let (mk, mc, mg) = (
+        chol.solve(&stiffness),
+        chol.solve(&damping),
+        chol.solve(&g_red),
+    );
     let ni = Input::FREE.len();
     let mut a = DMatrix::zeros(2 * ne, 2 * ne);
     a.view_mut((0, ne), (ne, ne)).fill_with_identity();

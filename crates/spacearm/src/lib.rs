@@ -104,9 +104,9 @@ pub use dynamics::forward;
 pub use error::{ModelError, ModelErrorKind, SimError};
 pub use free_base::{Attitude, FreeBase};
 pub use friction::{Coefficient, Friction, FrictionLaw};
-pub use momentum::Momentum;
 pub use loads::LoadPulse;
 pub use model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
+pub use momentum::Momentum;
 pub use scenario::{ModelBuilder, ScenarioError, load, load_bytes, load_str};
 pub use simulate::{
     CaptureRecord, Output, SimOptions, Simulation, SolverStats, Trajectory, simulate, simulate_at,

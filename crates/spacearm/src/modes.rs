@@ -36,7 +36,9 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use crate::linearize::{Attached, LinearModel, Linearization, LinearizeError, RigidMode, linearize};
+use crate::linearize::{
+    Attached, LinearModel, Linearization, LinearizeError, RigidMode, linearize,
+};
 use crate::model::Model;
 
 /// One mode of vibration.

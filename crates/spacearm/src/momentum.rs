@@ -61,7 +61,10 @@ pub fn momentum(model: &Model, d: &Data) -> Momentum {
             r_o[0] + d.joint_w[k][0] + b.com * c,
             r_o[1] + d.joint_w[k][1] + b.com * s,
         ];
-        let v = [v_joint[0] - omega * b.com * s, v_joint[1] + omega * b.com * c];
+        let v = [
+            v_joint[0] - omega * b.com * s,
+            v_joint[1] + omega * b.com * c,
+        ];
         add(b.mass, b.inertia, omega, r, v);
         let len = model.links[k].length;
         v_joint = [v_joint[0] - omega * len * s, v_joint[1] + omega * len * c];
@@ -95,4 +98,88 @@ pub fn centre_of_mass(model: &Model, d: &Data) -> ([f64; 2], f64) {
         s[1] += b.mass * r[1];
     }
     ([s[0] / m, s[1] / m], m)
+}
+
+/// A state of the system given by its parts (for [`at_state`] and
+/// [`crate::free_base::generalized_jacobian_at`]): SI units, world frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SystemState {
+    /// r_O, O's position (m).
+    pub base_position: [f64; 2],
+    /// θ₀ (rad).
+    pub base_angle: f64,
+    /// v_O (m/s).
+    pub base_velocity: [f64; 2],
+    /// ω (rad/s).
+    pub base_rate: f64,
+    /// θ (N, rad).
+    pub angles: Vec<f64>,
+    /// θ̇ (N, rad/s).
+    pub rates: Vec<f64>,
+    /// With every capture's target merged into the last link.
+    pub captured: bool,
+}
+
+/// A state given by its parts does not fit the model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StateError {
+    #[error("`{what}` has {got} values; the arm has {expected} joints")]
+    WrongLength {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("`{what}` must be finite")]
+    NonFinite { what: &'static str },
+    #[error("the generalized Jacobian needs a free-floating base (`[base] free = true`)")]
+    NotFree,
+}
+
+/// A workspace of `model` at `s`, with the kinematics evaluated.
+pub(crate) fn data_at(model: &Model, s: &SystemState) -> Result<Data, StateError> {
+    let n = model.n();
+    for (what, v) in [("angles", &s.angles), ("rates", &s.rates)] {
+        if v.len() != n {
+            return Err(StateError::WrongLength {
+                what,
+                expected: n,
+                got: v.len(),
+            });
+        }
+        if !v.iter().all(|x| x.is_finite()) {
+            return Err(StateError::NonFinite { what });
+        }
+    }
+    let base = [
+        s.base_position[0],
+        s.base_position[1],
+        s.base_angle,
+        s.base_velocity[0],
+        s.base_velocity[1],
+        s.base_rate,
+    ];
+    if !base.iter().all(|x| x.is_finite()) {
+        return Err(StateError::NonFinite { what: "base state" });
+    }
+    let mut d = Data::new(model);
+    if s.captured {
+        let last = n - 1;
+        for c in &model.captures {
+            d.bodies[last] = crate::capture::attach(&d.bodies[last], c);
+        }
+    }
+    d.base_position_w = s.base_position;
+    d.base.angle = s.base_angle;
+    d.base.velocity_w = s.base_velocity;
+    d.base.rate = s.base_rate;
+    d.q.copy_from_slice(&s.angles);
+    d.v.copy_from_slice(&s.rates);
+    crate::dynamics::kinematics(model, &mut d);
+    Ok(d)
+}
+
+/// The momentum of the system at the state `s` (see [`momentum`]; for a prescribed base, of
+/// the arm moving on a base with that velocity and rate).
+pub fn at_state(model: &Model, s: &SystemState) -> Result<Momentum, StateError> {
+    Ok(momentum(model, &data_at(model, s)?))
 }

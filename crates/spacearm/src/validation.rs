@@ -10,11 +10,11 @@ use crate::checks::{
 use crate::columns::Selection;
 use crate::data::Data;
 use crate::disturbance::Channel;
-use crate::loads::LoadPulse;
 use crate::dynamics::{kinematics, mass_matrix};
 use crate::error::ModelError;
 use crate::friction::Friction;
 use crate::linalg;
+use crate::loads::LoadPulse;
 use crate::model::{Capture, Joint, Link, Model};
 
 /// Largest number of output samples a scenario may ask for (about 1 GB of output per 12 columns).

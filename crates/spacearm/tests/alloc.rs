@@ -51,15 +51,8 @@ fn allocations(model: &Model, output: Output) -> (usize, usize) {
     (count, sim.stats.accepted_steps)
 }
 
-/// The counter is global and the test harness allocates when it starts a test's thread, so this
-/// binary has a single test: every case runs inside it, one after the other.
 #[test]
 fn allocations_do_not_grow_with_steps_or_samples() {
-    prescribed_base();
-    free_base();
-}
-
-fn prescribed_base() {
     let case = |duration: f64| {
         Model::builder(duration, 1000.0)
             .initial_rates(&[2.0, 2.0])
@@ -92,7 +85,8 @@ fn prescribed_base() {
 }
 
 /// The free base's pipeline ([`spacearm::free_base::forward`]) and its event handling.
-fn free_base() {
+#[test]
+fn a_free_base_allocates_nothing_per_step_or_sample() {
     let case = |duration: f64| {
         let text = format!(
             "duration = {duration}\noutput_rate = 1000.0\n[initial]\nrates = [2.0, 2.0]\n\

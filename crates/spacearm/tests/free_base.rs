@@ -188,7 +188,10 @@ fn free_base_dynamics_match_pinocchio_for_random_states() {
         // the system's momentum (body by body) and the generalized Jacobian
         let p = momentum::momentum(&model, &d);
         let pref = vecf(&s["momentum"]);
-        for (c, x) in [p.linear[0], p.linear[1], p.angular].into_iter().enumerate() {
+        for (c, x) in [p.linear[0], p.linear[1], p.angular]
+            .into_iter()
+            .enumerate()
+        {
             assert!(close(x, pref[c], tol), "sample {si}: momentum[{c}]");
         }
         let mut jstar = vec![0.0; 3 * n];
@@ -204,6 +207,23 @@ fn free_base_dynamics_match_pinocchio_for_random_states() {
                 );
             }
         }
+        // the same through the state-by-parts API (Python's momentum and generalized_jacobian)
+        let (q, v) = (vecf(&s["q"]), vecf(&s["v"]));
+        let (po, vo) = (vecf(&s["origin_position"]), vecf(&s["origin_velocity"]));
+        let state = momentum::SystemState {
+            base_position: [po[0], po[1]],
+            base_angle: q[2],
+            base_velocity: [vo[0], vo[1]],
+            base_rate: v[2],
+            angles: q[3..].to_vec(),
+            rates: v[3..].to_vec(),
+            captured: false,
+        };
+        assert_eq!(momentum::at_state(&model, &state).unwrap(), p);
+        assert_eq!(
+            free_base::generalized_jacobian_at(&model, &state).unwrap(),
+            jstar
+        );
         let pe = vecf(&s["ender_position"]);
         for c in 0..2 {
             assert!(close(d.base_position_w[c] + d.ender_w[c], pe[c], 1e-12));
@@ -271,7 +291,10 @@ fn free_base_trajectories_match_pinocchio_with_scipy_dop853() {
         ] {
             let (a, b) = (col(ours), vecf(&c[theirs]));
             let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-            let err = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            let err = a
+                .iter()
+                .zip(&b)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
             assert!(err < 1e-7 * scale, "{name}: {ours} off by {err:e}");
         }
     }

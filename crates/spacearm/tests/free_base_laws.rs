@@ -83,11 +83,17 @@ fn momentum_is_constant_without_external_load_or_attitude_control() {
     assert!(scale > 0.1, "the case has momentum ({scale})");
     // the state is integrated at rtol 1e-11; momentum is computed from it, so it drifts by the
     // integration error only (observed 4e-12 relative)
-    assert!(drift < 1e-9 * scale, "momentum drifts by {drift:e} of {scale:e}");
+    assert!(
+        drift < 1e-9 * scale,
+        "momentum drifts by {drift:e} of {scale:e}"
+    );
     // a control case: with attitude control the angular momentum is not conserved
     let controlled = load(&free_scenario("[base.attitude]\nkp = 5.0\nkd = 1.0\n"));
     let (drift, _) = momentum_drift(&simulate(&controlled).unwrap().trajectory);
-    assert!(drift > 1e-3, "attitude control changes the momentum ({drift:e})");
+    assert!(
+        drift > 1e-3,
+        "attitude control changes the momentum ({drift:e})"
+    );
 }
 
 #[test]
@@ -107,7 +113,10 @@ fn the_centre_of_mass_moves_uniformly() {
     }
     // the base moves by ~0.3 m and the arm swings; the state error at rtol 1e-11 is ~1e-12 m
     // (observed 3e-13 m)
-    assert!(worst < 1e-9, "centre of mass off a straight line by {worst:e} m");
+    assert!(
+        worst < 1e-9,
+        "centre of mass off a straight line by {worst:e} m"
+    );
 }
 
 #[test]
@@ -121,11 +130,19 @@ fn momentum_is_the_base_rows_of_the_generalized_momentum() {
         free_base::forward(&model, &mut d).unwrap();
         let mut qd = vec![0.0; dim];
         free_base::generalized_velocity(&d, &mut qd);
-        let row = |i: usize| (0..dim).map(|j| d.free.mass_matrix[i * dim + j] * qd[j]).sum::<f64>();
+        let row = |i: usize| {
+            (0..dim)
+                .map(|j| d.free.mass_matrix[i * dim + j] * qd[j])
+                .sum::<f64>()
+        };
         let p = momentum::momentum(&model, &d);
         let o = d.base_position_w;
         let l_origin = row(2) + o[0] * row(1) - o[1] * row(0);
-        for (a, b) in [(p.linear[0], row(0)), (p.linear[1], row(1)), (p.angular, l_origin)] {
+        for (a, b) in [
+            (p.linear[0], row(0)),
+            (p.linear[1], row(1)),
+            (p.angular, l_origin),
+        ] {
             assert!((a - b).abs() < 1e-12 * b.abs().max(1.0), "{a} vs {b}");
         }
     }
@@ -222,7 +239,10 @@ angular_velocity = 2.5
         c.momentum_after.angular - c.momentum_before.angular,
     ];
     for (got, want) in jump.into_iter().zip([p_t[0], p_t[1], l_t]) {
-        assert!((got - want).abs() < 1e-12, "momentum jump {got} vs target {want}");
+        assert!(
+            (got - want).abs() < 1e-12,
+            "momentum jump {got} vs target {want}"
+        );
     }
     // the joint rates and the base velocity jump
     assert!(c.rates_before != c.rates_after);
@@ -242,10 +262,16 @@ fn a_capture_moving_with_the_ender_keeps_the_velocities() {
     let c = &sim.captures[0];
     assert_eq!(c.rates_before, c.rates_after);
     assert_eq!(c.base_velocity_before, c.base_velocity_after);
-    assert!(c.kinetic_after > c.kinetic_before, "the target brings its kinetic energy");
+    assert!(
+        c.kinetic_after > c.kinetic_before,
+        "the target brings its kinetic energy"
+    );
     // momentum constant before and after (no external force), jumping by the target's own
     let m = col(&sim.trajectory, "momentum_x");
-    let k = col(&sim.trajectory, "t").iter().position(|&t| t == 0.5).unwrap();
+    let k = col(&sim.trajectory, "t")
+        .iter()
+        .position(|&t| t == 0.5)
+        .unwrap();
     assert!((m[k - 1] - m[0]).abs() < 1e-9 && (m[m.len() - 1] - m[k]).abs() < 1e-9);
 }
 
@@ -299,16 +325,24 @@ angular_velocity = -1.0
 "#;
     let model = load(&free_scenario(extra));
     let tr = simulate(&model).unwrap().trajectory;
-    let scale = ["kinetic_energy", "work_load", "work_base", "friction_dissipation"]
-        .iter()
-        .flat_map(|c| col(&tr, c).iter())
-        .fold(0.0f64, |m, x| m.max(x.abs()));
+    let scale = [
+        "kinetic_energy",
+        "work_load",
+        "work_base",
+        "friction_dissipation",
+    ]
+    .iter()
+    .flat_map(|c| col(&tr, c).iter())
+    .fold(0.0f64, |m, x| m.max(x.abs()));
     let worst = col(&tr, "energy_residual")
         .iter()
         .fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(scale > 1.0, "the case moves ({scale} J)");
     // the quadratures ride along at the state's tolerance (1e-11 relative; observed 1e-11)
-    assert!(worst < 1e-8 * scale, "energy residual {worst:e} J of {scale:e} J");
+    assert!(
+        worst < 1e-8 * scale,
+        "energy residual {worst:e} J of {scale:e} J"
+    );
     for c in ["work_load", "work_base", "capture_energy"] {
         let last = *col(&tr, c).last().unwrap();
         assert!(last.abs() > 1e-3, "{c} takes part ({last})");
@@ -358,7 +392,10 @@ velocity = [0.2, -0.1]
     }
     // the base's recoil scales with m_arm/m_B ≈ 4e-9 (an arm of 4 kg, a 1 kg target): observed
     // 5e-9 of the peak; with m_B = 1e3 the same difference is 5e-3 of it
-    assert!(worst < 1e-7 * peak, "heavy base differs by {worst:e} (peak {peak:e})");
+    assert!(
+        worst < 1e-7 * peak,
+        "heavy base differs by {worst:e} (peak {peak:e})"
+    );
     let light = load(&format!(
         "{common}\n[base]\nfree = true\nmass = 1e3\ninertia = 1e3\nmount = [0.5, 0.0]\n"
     ));
@@ -367,7 +404,10 @@ velocity = [0.2, -0.1]
         .iter()
         .zip(col(&c, "theta1"))
         .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    assert!(diff > 1e3 * worst, "a 1 t base recoils visibly ({diff:e} vs {worst:e})");
+    assert!(
+        diff > 1e3 * worst,
+        "a 1 t base recoils visibly ({diff:e} vs {worst:e})"
+    );
 }
 
 #[test]
@@ -420,11 +460,7 @@ fn the_generalized_jacobian_matches_a_free_simulation_from_zero_momentum() {
     let mut d = Data::new(&base_model);
     d.q = base_model.initial_angles.clone();
     spacearm::dynamics::kinematics(&base_model, &mut d);
-    d.free.com_w = base_model
-        .free_base
-        .as_ref()
-        .unwrap()
-        .com_from_origin(0.0);
+    d.free.com_w = base_model.free_base.as_ref().unwrap().com_from_origin(0.0);
     spacearm::inertia::mass_matrix(&base_model, &mut d);
     free_base::mass_matrix(&base_model, &mut d);
     let mut jstar = vec![0.0; 3 * n];
@@ -455,8 +491,14 @@ fn the_generalized_jacobian_matches_a_free_simulation_from_zero_momentum() {
         &text
             .replace("duration = 1.5", &format!("duration = {}", 4.0 * h))
             .replace("output_rate = 200.0", &format!("output_rate = {}", 1.0 / h))
-            .replace("rates = [1.5, -2.0]", &format!("rates = [{:e}, {:e}]", rates[0], rates[1]))
-            .replace("velocity = [0.2, -0.1]", &format!("velocity = [{:e}, {:e}]", qb[0], qb[1]))
+            .replace(
+                "rates = [1.5, -2.0]",
+                &format!("rates = [{:e}, {:e}]", rates[0], rates[1]),
+            )
+            .replace(
+                "velocity = [0.2, -0.1]",
+                &format!("velocity = [{:e}, {:e}]", qb[0], qb[1]),
+            )
             .replace("rate = 0.4", &format!("rate = {:e}", qb[2]))
             .replace("rtol = 1e-11", "rtol = 1e-14")
             .replace("atol = 1e-13", "atol = 1e-16"),
@@ -472,7 +514,10 @@ fn the_generalized_jacobian_matches_a_free_simulation_from_zero_momentum() {
     let p: Vec<[f64; 2]> = (0..5)
         .map(|k| {
             let s = state_at(&model, &tr, k);
-            [s.base_position_w[0] + s.ender_w[0], s.base_position_w[1] + s.ender_w[1]]
+            [
+                s.base_position_w[0] + s.ender_w[0],
+                s.base_position_w[1] + s.ender_w[1],
+            ]
         })
         .collect();
     for c in 0..2 {
@@ -480,7 +525,10 @@ fn the_generalized_jacobian_matches_a_free_simulation_from_zero_momentum() {
             - 3.0 * p[4][c])
             / (12.0 * h);
         let js: f64 = (0..n).map(|j| jstar[c * n + j] * rates[j]).sum();
-        assert!((fd - js).abs() < 1e-6 * js.abs().max(0.1), "v_E[{c}]: {fd} vs J*θ̇ = {js}");
+        assert!(
+            (fd - js).abs() < 1e-6 * js.abs().max(0.1),
+            "v_E[{c}]: {fd} vs J*θ̇ = {js}"
+        );
     }
     // the last link's angular rate: ω + Σ θ̇
     let w_fd = col(&tr, "base_rate")[0] + rates.iter().sum::<f64>();

@@ -21,7 +21,14 @@ fn free_arm(seed: u64, n: usize, law: &str, base: &str) -> Model {
 /// The generalized accelerations q̈ (D) of the free base at joint angles `q`, rates `v`, base
 /// angle `angle` and base rate `rate` (O at rest at the origin), with a base load `base` (F_x,
 /// F_y, M_z at the base's centre) and an ender load `load` (F_x, F_y, M_z).
-fn accel(model: &Model, q: &[f64], v: &[f64], angle_rate: [f64; 2], base: [f64; 3], load: [f64; 3]) -> Vec<f64> {
+fn accel(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+    angle_rate: [f64; 2],
+    base: [f64; 3],
+    load: [f64; 3],
+) -> Vec<f64> {
     let mut d = Data::new(model);
     d.base.velocity_w = [0.0; 2];
     d.base.angle = angle_rate[0];
@@ -41,7 +48,10 @@ fn free_base_state_and_input_matrices_match_finite_differences_of_the_dynamics()
     for (seed, law) in LAWS.iter().enumerate() {
         for (n, base) in [
             (2, "mass = 8.0\ninertia = 0.4\nmount = [0.2, 0.05]\n"),
-            (3, "mass = 15.0\ninertia = 1.1\nmount = [0.3, -0.1]\n[base.attitude]\nkp = 30.0\nkd = 4.0\ntarget = 0.3\n"),
+            (
+                3,
+                "mass = 15.0\ninertia = 1.1\nmount = [0.3, -0.1]\n[base.attitude]\nkp = 30.0\nkd = 4.0\ntarget = 0.3\n",
+            ),
         ] {
             let model = free_arm(5 + seed as u64 * 7 + n as u64, n, law, base);
             let lin = linearize(&model, Linearization::Tangent, Attached::Bare).unwrap();
@@ -117,7 +127,9 @@ fn flexible_modes_lie_above_the_prescribed_bases_and_converge_to_them() {
     let mut rng = Rng(99);
     for trial in 0..12 {
         let n = 2 + trial % 3;
-        let links: Vec<LinkSpec> = (0..n).map(|_| arms::random_link(&mut rng, LAWS[1])).collect();
+        let links: Vec<LinkSpec> = (0..n)
+            .map(|_| arms::random_link(&mut rng, LAWS[1]))
+            .collect();
         let fixed = arms::model(&links, "");
         let f_fixed = spacearm::modes::modes(&fixed).unwrap();
         let mut last_gap = f64::INFINITY;
@@ -130,7 +142,11 @@ fn flexible_modes_lie_above_the_prescribed_bases_and_converge_to_them() {
             );
             let free = arms::model(&links, &base);
             let a = modal_analysis(&free, Linearization::Tangent, Attached::Bare).unwrap();
-            assert_eq!(a.rigid_modes.len(), 3, "no attitude control: x, y and rotation");
+            assert_eq!(
+                a.rigid_modes.len(),
+                3,
+                "no attitude control: x, y and rotation"
+            );
             assert_eq!(a.modes.len(), n);
             // M_red ⪯ M: every flexible frequency at or above the prescribed base's
             let mut gap = 0.0f64;
@@ -143,7 +159,10 @@ fn flexible_modes_lie_above_the_prescribed_bases_and_converge_to_them() {
                 );
                 gap = gap.max(fr.frequency_hz / fx.frequency_hz - 1.0);
             }
-            assert!(gap <= last_gap * (1.0 + 1e-9), "the gap shrinks with the base's mass");
+            assert!(
+                gap <= last_gap * (1.0 + 1e-9),
+                "the gap shrinks with the base's mass"
+            );
             last_gap = gap;
             if mass == 1e9 {
                 // m_arm/m_B ~ 1e-9: the frequencies agree to that order
@@ -155,7 +174,12 @@ fn flexible_modes_lie_above_the_prescribed_bases_and_converge_to_them() {
 
 #[test]
 fn rigid_body_modes_move_the_whole_system_without_moving_its_centre_of_mass() {
-    let model = free_arm(3, 3, LAWS[0], "mass = 6.0\ninertia = 0.2\nmount = [0.25, 0.1]\n");
+    let model = free_arm(
+        3,
+        3,
+        LAWS[0],
+        "mass = 6.0\ninertia = 0.2\nmount = [0.25, 0.1]\n",
+    );
     let lin = linearize(&model, Linearization::Tangent, Attached::Bare).unwrap();
     let names: Vec<&str> = lin.rigid_modes.iter().map(|r| r.name).collect();
     assert_eq!(names, ["translation_x", "translation_y", "rotation"]);
@@ -169,7 +193,10 @@ fn rigid_body_modes_move_the_whole_system_without_moving_its_centre_of_mass() {
     d.v = rot[BASE_DOF..].to_vec();
     spacearm::dynamics::kinematics(&model, &mut d);
     let p = spacearm::momentum::momentum(&model, &d);
-    assert!(p.linear[0].abs() < 1e-14 && p.linear[1].abs() < 1e-14, "{p:?}");
+    assert!(
+        p.linear[0].abs() < 1e-14 && p.linear[1].abs() < 1e-14,
+        "{p:?}"
+    );
     assert!((rot.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-14);
     // with attitude control the rotation is no longer rigid, and θ₀ is an output
     let held = free_arm(
@@ -191,21 +218,44 @@ fn frequency_response_inputs_follow_the_kind_of_base() {
     let names: Vec<&str> = lin.frf_inputs().iter().map(|i| i.name()).collect();
     assert_eq!(
         names,
-        ["base.force_x", "base.force_y", "base.torque", "load.force_x", "load.force_y", "load.moment"]
+        [
+            "base.force_x",
+            "base.force_y",
+            "base.torque",
+            "load.force_x",
+            "load.force_y",
+            "load.moment"
+        ]
     );
     assert!(lin.frf_input("base.rotation_rate").is_none());
     assert!(lin.frf_input("base.acceleration_x").is_none());
     let mut rng = Rng(4);
-    let links: Vec<LinkSpec> = (0..2).map(|_| arms::random_link(&mut rng, LAWS[1])).collect();
-    let fixed = linearize(&arms::model(&links, ""), Linearization::Tangent, Attached::Bare).unwrap();
+    let links: Vec<LinkSpec> = (0..2)
+        .map(|_| arms::random_link(&mut rng, LAWS[1]))
+        .collect();
+    let fixed = linearize(
+        &arms::model(&links, ""),
+        Linearization::Tangent,
+        Attached::Bare,
+    )
+    .unwrap();
     assert!(fixed.frf_input("base.torque").is_none());
     assert_eq!(fixed.frf_inputs().len(), 7);
     // the response of ender_dy to a base torque peaks at the first flexible mode
-    let f1 = modal_analysis(&free, Linearization::Tangent, Attached::Bare).unwrap().modes[0].frequency_hz;
+    let f1 = modal_analysis(&free, Linearization::Tangent, Attached::Bare)
+        .unwrap()
+        .modes[0]
+        .frequency_hz;
     let input = lin.frf_input("base.torque").unwrap();
     let row = lin.output_index("ender_dy").unwrap();
     let freqs: Vec<f64> = (0..2000).map(|k| 0.2 * f1 + k as f64 * 1e-3 * f1).collect();
     let h = lin.frequency_response(input, row, &freqs);
-    let k = (0..h.len()).max_by(|&a, &b| h[a].norm().total_cmp(&h[b].norm())).unwrap();
-    assert!((freqs[k] / f1 - 1.0).abs() < 0.05, "peak at {} Hz, mode at {f1} Hz", freqs[k]);
+    let k = (0..h.len())
+        .max_by(|&a, &b| h[a].norm().total_cmp(&h[b].norm()))
+        .unwrap();
+    assert!(
+        (freqs[k] / f1 - 1.0).abs() < 0.05,
+        "peak at {} Hz, mode at {f1} Hz",
+        freqs[k]
+    );
 }

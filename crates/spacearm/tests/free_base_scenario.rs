@@ -57,8 +57,14 @@ fn the_issues_example_is_valid_and_resolves_to_itself() {
     assert_eq!(m.dof(), m.n() + 3);
     // the resolved scenario gives the same model back, and has no prescribed-motion key
     let text = m.to_toml();
-    assert!(!text.contains("acceleration") && text.contains("free = true"), "{text}");
-    assert_eq!(Model::new(&scenario::parse(&text, "r.toml").unwrap()).unwrap(), m);
+    assert!(
+        !text.contains("acceleration") && text.contains("free = true"),
+        "{text}"
+    );
+    assert_eq!(
+        Model::new(&scenario::parse(&text, "r.toml").unwrap()).unwrap(),
+        m
+    );
     // and it runs, with every column finite
     let sim = simulate(&m).unwrap();
     for (name, col) in sim.trajectory.names.iter().zip(&sim.trajectory.columns) {
@@ -68,7 +74,8 @@ fn the_issues_example_is_valid_and_resolves_to_itself() {
 
 #[test]
 fn defaults_of_a_free_base() {
-    let text = "duration = 0.1\noutput_rate = 10.0\n[base]\nfree = true\nmass = 1.0\ninertia = 2.0\n";
+    let text =
+        "duration = 0.1\noutput_rate = 10.0\n[base]\nfree = true\nmass = 1.0\ninertia = 2.0\n";
     let m = load(text).unwrap();
     let fb = m.free_base.unwrap();
     assert_eq!((fb.mount, fb.rate, fb.attitude), ([0.0; 2], 0.0, None));
@@ -89,7 +96,12 @@ fn free_base_keys_need_free_true() {
         ("mount = [0.5, 0.0]", "base.mount"),
         ("rate = 0.1", "base.rate"),
     ] {
-        refused(&format!("{base}{line}\n"), key, line, "only to a free-floating base");
+        refused(
+            &format!("{base}{line}\n"),
+            key,
+            line,
+            "only to a free-floating base",
+        );
     }
     refused(
         &format!("{base}[base.attitude]\nkp = 1.0\nkd = 1.0\n"),
@@ -108,9 +120,19 @@ fn free_base_keys_need_free_true() {
 #[test]
 fn prescribed_motion_keys_are_refused_with_a_free_base() {
     let text = FREE.replace("rate = 0.0\n", "rate = 0.0\nacceleration = [5.0, -5.0]\n");
-    refused(&text, "base.acceleration", "acceleration =", "[[base.load]]");
+    refused(
+        &text,
+        "base.acceleration",
+        "acceleration =",
+        "[[base.load]]",
+    );
     let text = format!("{FREE}\n[base.rotation]\nrate_amplitude = 0.5\nfrequency = 1.0\n");
-    refused(&text, "base.rotation", "[base.rotation]", "does not apply to a free-floating base");
+    refused(
+        &text,
+        "base.rotation",
+        "[base.rotation]",
+        "does not apply to a free-floating base",
+    );
 }
 
 #[test]
@@ -132,15 +154,30 @@ fn a_free_base_needs_its_mass_and_inertia() {
 #[test]
 fn attitude_and_base_load_values_are_checked() {
     let text = FREE.replace("kp = 100.0", "kp = -1.0");
-    refused(&text, "base.attitude.kp", "kp = -1.0", "must not be negative");
+    refused(
+        &text,
+        "base.attitude.kp",
+        "kp = -1.0",
+        "must not be negative",
+    );
     let text = FREE.replace("kd = 20.0", "kd = nan");
     refused(&text, "base.attitude.kd", "kd = nan", "finite");
     let text = FREE.replace("kd = 20.0\n", "");
     assert_eq!(load(&text).unwrap_err().key, "base.attitude.kd");
     let text = FREE.replace("start = 0.1", "start = 0.9");
-    refused(&text, "base.load[0].start", "start = 0.9", "outside the simulated interval");
+    refused(
+        &text,
+        "base.load[0].start",
+        "start = 0.9",
+        "outside the simulated interval",
+    );
     let text = FREE.replace("duration = 0.2", "duration = 0.0");
-    refused(&text, "base.load[0].duration", "duration = 0.0", "must be positive");
+    refused(
+        &text,
+        "base.load[0].duration",
+        "duration = 0.0",
+        "must be positive",
+    );
     let text = FREE.replace("moment = 0.0\n", "moment = 0.0\nthrust = 1.0\n");
     let e = load(&text).unwrap_err();
     assert!(e.key.contains("thrust"), "{e}");
@@ -154,8 +191,14 @@ fn disturbance_channels_follow_the_kind_of_base() {
         )
     };
     for channel in ["force_x", "force_y", "torque"] {
-        assert!(load(&format!("{FREE}{}", dist(channel))).is_ok(), "{channel}");
-        let prescribed = format!("duration = 0.5\noutput_rate = 100.0\n[base]\n{}", dist(channel));
+        assert!(
+            load(&format!("{FREE}{}", dist(channel))).is_ok(),
+            "{channel}"
+        );
+        let prescribed = format!(
+            "duration = 0.5\noutput_rate = 100.0\n[base]\n{}",
+            dist(channel)
+        );
         refused(
             &prescribed,
             "base.disturbance[0].channel",
@@ -172,5 +215,8 @@ fn disturbance_channels_follow_the_kind_of_base() {
         );
     }
     let e = load(&format!("{FREE}{}", dist("thrust"))).unwrap_err();
-    assert!(e.message.contains("\"force_x\", \"force_y\", \"torque\""), "{e}");
+    assert!(
+        e.message.contains("\"force_x\", \"force_y\", \"torque\""),
+        "{e}"
+    );
 }

@@ -36,7 +36,11 @@ fn rigid(m: &Model, targets: usize) -> (f64, [f64; 2], f64) {
     for (l, j) in links.iter().zip(&m.joints) {
         phi += j.rest_angle;
         let e = [phi.cos(), phi.sin()];
-        bodies.push((l.mass, [o[0] + l.com * e[0], o[1] + l.com * e[1]], l.inertia));
+        bodies.push((
+            l.mass,
+            [o[0] + l.com * e[0], o[1] + l.com * e[1]],
+            l.inertia,
+        ));
         o = [o[0] + l.length * e[0], o[1] + l.length * e[1]];
     }
     let mass: f64 = bodies.iter().map(|b| b.0).sum();
@@ -60,14 +64,29 @@ fn free_floating_cases_are_the_papers_cases_on_the_documented_spacecraft() {
         // the spacecraft of the comments: 180 kg, a uniform 0.965 × 0.711 m box, mount at a face
         let box_inertia = 180.0 * (0.9652f64.powi(2) + 0.7112f64.powi(2)) / 12.0;
         assert_eq!((fb.mass, fb.mount), (180.0, [0.4826, 0.0]), "{name}");
-        assert!(near(fb.inertia, box_inertia, 1e-3), "{name}: {}", fb.inertia);
+        assert!(
+            near(fb.inertia, box_inertia, 1e-3),
+            "{name}: {}",
+            fb.inertia
+        );
         // the paper's arm, joints, impact and run
         assert_eq!(free.name, paper.name);
-        assert_eq!((free.duration, free.output_rate), (paper.duration, paper.output_rate));
-        assert_eq!((&free.links, &free.joints), (&paper.links, &paper.joints), "{name}");
+        assert_eq!(
+            (free.duration, free.output_rate),
+            (paper.duration, paper.output_rate)
+        );
+        assert_eq!(
+            (&free.links, &free.joints),
+            (&paper.links, &paper.joints),
+            "{name}"
+        );
         assert_eq!(free.initial_angles, paper.initial_angles, "{name}");
         assert_eq!(free.initial_rates, paper.initial_rates, "{name}");
-        assert_eq!((&free.loads, &free.captures), (&paper.loads, &paper.captures), "{name}");
+        assert_eq!(
+            (&free.loads, &free.captures),
+            (&paper.loads, &paper.captures),
+            "{name}"
+        );
 
         let (_, c0, i0) = rigid(&free, 0);
         let exc = &name[..2];
@@ -95,7 +114,10 @@ fn free_floating_cases_are_the_papers_cases_on_the_documented_spacecraft() {
                     let torque = lever[0] * p.force[1] - lever[1] * p.force[0] + p.moment;
                     assert!(torque.abs() < 1e-6, "{name}: net torque {torque}");
                 }
-                assert!(near(end, free.duration, 1e-12), "{name}: thrust till the end");
+                assert!(
+                    near(end, free.duration, 1e-12),
+                    "{name}: thrust till the end"
+                );
                 assert_eq!(fb.loads.len(), 1 + free.captures.len());
             }
             _ => {
@@ -104,16 +126,28 @@ fn free_floating_cases_are_the_papers_cases_on_the_documented_spacecraft() {
                 let rot = pb.rotation.unwrap();
                 let a = fb.attitude.expect(&name);
                 let w0 = 2.0 * std::f64::consts::PI * rot.frequency;
-                assert!(near(a.kp, i0 * w0 * w0, 1e-6), "{name}: kp {} vs {}", a.kp, i0 * w0 * w0);
+                assert!(
+                    near(a.kp, i0 * w0 * w0, 1e-6),
+                    "{name}: kp {} vs {}",
+                    a.kp,
+                    i0 * w0 * w0
+                );
                 assert_eq!((a.kd, a.target, fb.rate), (0.0, 0.0, rot.rate_amplitude));
                 let v = [-fb.rate * -c0[1], fb.rate * -c0[0]];
                 assert!(near(free.base.velocity[1], v[1], 1e-12) && free.base.velocity[0] == v[0]);
             }
         }
         // E4/E5: a torque with the PSD of I_sys δω̇ of the paper's rate noise
-        assert_eq!(free.base.disturbances.len(), pb.disturbances.len(), "{name}");
+        assert_eq!(
+            free.base.disturbances.len(),
+            pb.disturbances.len(),
+            "{name}"
+        );
         for (t, r) in free.base.disturbances.iter().zip(&pb.disturbances) {
-            assert_eq!((t.channel(), r.channel()), (Channel::Torque, Channel::RotationRate));
+            assert_eq!(
+                (t.channel(), r.channel()),
+                (Channel::Torque, Channel::RotationRate)
+            );
             assert_eq!(t.seed(), r.seed());
             let Spectrum::Table { frequencies, psd } = t.spectrum() else {
                 panic!("{name}: a table");
@@ -159,12 +193,23 @@ fn the_rigid_spacecraft_moves_as_the_papers_base() {
                 // acceleration carries a ~0.1 m/s² ripple; its velocity does not)
                 for (c, i) in [("base_vx", 0), ("base_vy", 1)] {
                     let v = col(c)[k];
-                    assert!((v - want.velocity_w[i]).abs() < 1e-4, "{name} {c} at {}", t[k]);
+                    assert!(
+                        (v - want.velocity_w[i]).abs() < 1e-4,
+                        "{name} {c} at {}",
+                        t[k]
+                    );
                 }
                 assert!(col("base_angle")[k].abs() < 1e-6, "{name} angle");
             } else {
-                assert!((col("base_rate")[k] - want.rate).abs() < 1e-4, "{name} rate at {}", t[k]);
-                assert!((col("base_angle")[k] - want.angle).abs() < 1e-4, "{name} angle");
+                assert!(
+                    (col("base_rate")[k] - want.rate).abs() < 1e-4,
+                    "{name} rate at {}",
+                    t[k]
+                );
+                assert!(
+                    (col("base_angle")[k] - want.angle).abs() < 1e-4,
+                    "{name} angle"
+                );
             }
         }
     }

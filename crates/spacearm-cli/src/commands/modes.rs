@@ -59,7 +59,9 @@ fn table(title: &str, a: &ModalAnalysis) -> String {
         ));
     }
     if !a.rigid_modes.is_empty() {
-        text.push_str("  rigid-body modes (0 Hz; shapes over base_x, base_y, base_angle, theta…):\n");
+        text.push_str(
+            "  rigid-body modes (0 Hz; shapes over base_x, base_y, base_angle, theta…):\n",
+        );
         for r in &a.rigid_modes {
             let shape: Vec<String> = r.shape.iter().map(|x| format!("{x:+.4}")).collect();
             text.push_str(&format!("    {:<14} [{}]\n", r.name, shape.join(", ")));

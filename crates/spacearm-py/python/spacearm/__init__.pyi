@@ -113,6 +113,32 @@ class CaptureRecord(TypedDict):
     """Kinetic energy relative to the base after (J)."""
     target_impulse: list[float]
     """Impulse received by the target, [x, y], world frame (N·s)."""
+    base_velocity_before: list[float]
+    """[v_Ox, v_Oy, ω] before the capture (m/s, rad/s)."""
+    base_velocity_after: list[float]
+    """[v_Ox, v_Oy, ω] after the capture (jumps with a plastic capture on a free base)."""
+    momentum_before: list[float]
+    """[P_x, P_y, L_z] of the system before, without the target (N·s, N·m·s)."""
+    momentum_after: list[float]
+    """[P_x, P_y, L_z] after, with the target."""
+
+class BaseState(TypedDict, total=False):
+    """A base's state for `Scenario.momentum` (every key optional, zero by default)."""
+
+    position: tuple[float, float]
+    """O's position, world frame (m)."""
+    angle: float
+    """θ₀ (rad)."""
+    velocity: tuple[float, float]
+    """O's velocity, world frame (m/s)."""
+    rate: float
+    """ω (rad/s)."""
+
+class Momentum(TypedDict):
+    linear: tuple[float, float]
+    """P, world frame (N·s)."""
+    angular: float
+    """L_z about the world origin (N·m·s)."""
 
 @final
 class Scenario:
@@ -183,8 +209,27 @@ class Scenario:
         captured: bool = False,
     ) -> npt.NDArray[np.complex128]:
         """H(j2πf) from `input` (`base.rotation_rate`, `base.angular_acceleration`,
-        `base.acceleration_x`/`_y`, `load.force_x`/`_y`, `load.moment`) to `output`
-        (`theta{i}`, `ender_dx`, `ender_dy`) at `frequencies` (Hz). Raises `ValueError`."""
+        `base.acceleration_x`/`_y`, `load.force_x`/`_y`, `load.moment`; a free base:
+        `base.force_x`/`_y`, `base.torque` and the `load.*` inputs) to `output` (`theta{i}`,
+        `ender_dx`, `ender_dy`) at `frequencies` (Hz). Raises `ValueError`."""
+    @property
+    def is_free(self) -> bool:
+        """True for a free-floating base (`[base] free = true`)."""
+    def generalized_jacobian(
+        self, angles: Sequence[float], base_angle: float = 0.0, captured: bool = False
+    ) -> _Array:
+        """J* of a free base, 3×N: joint rates to the ender's velocity (rows v_x, v_y, world)
+        and the last link's rate, with the base moving so that the total momentum is zero.
+        Raises `ValueError` for a prescribed base or a wrong number of angles."""
+    def momentum(
+        self,
+        angles: Sequence[float],
+        rates: Sequence[float],
+        base: BaseState | None = None,
+        captured: bool = False,
+    ) -> Momentum:
+        """The system's momentum at a state (N·s; N·m·s about the world origin); for a
+        prescribed base, the arm's. Raises `ValueError`, or `KeyError` for a key of `base`."""
 
 @final
 class Result(Mapping[str, _Array]):

@@ -87,4 +87,3 @@ fn spectrum(key: &str, kind: SpectrumKind, d: &DisturbanceSpec) -> Result<Spectr
         },
     })
 }
-

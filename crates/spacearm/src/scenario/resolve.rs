@@ -3,15 +3,15 @@
 //! not given), so that the resolved file reproduces the same model.
 
 use crate::base::BaseMotion;
-use crate::free_base::FreeBase;
 use crate::disturbance::{Disturbance, Spectrum};
+use crate::free_base::FreeBase;
 use crate::friction::Friction;
 use crate::loads::LoadPulse;
 use crate::model::{Analysis, Capture, Joint, Link, Model, Solver};
 
 use super::spec::{
-    AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, FrictionSpec, InitialSpec, JointSpec,
-    LinkSpec, LoadSpec, RotationSpec, Scenario, SolverSpec,
+    AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, FrictionSpec, InitialSpec,
+    JointSpec, LinkSpec, LoadSpec, RotationSpec, Scenario, SolverSpec,
 };
 
 impl Model {
@@ -68,11 +68,7 @@ pub(super) fn base_spec(b: &BaseMotion, free: Option<&FreeBase>) -> BaseSpec {
             kd: a.kd,
             target: Some(a.target),
         }),
-        loads: free
-            .iter()
-            .flat_map(|f| &f.loads)
-            .map(load_spec)
-            .collect(),
+        loads: free.iter().flat_map(|f| &f.loads).map(load_spec).collect(),
         acceleration: free.is_none().then(|| b.acceleration.to_vec()),
         rotation: b.rotation.map(|r| RotationSpec {
             rate_amplitude: r.rate_amplitude,

@@ -74,7 +74,12 @@ impl<'a> Rhs<'a> {
         if dydt.len() > 2 * dim {
             dydt[2 * dim] = free_base::load_power(&d);
             dydt[2 * dim + 1] = free_base::actuator_power(&d);
-            dydt[2 * dim + 2] = -d.tau_friction.iter().zip(&d.v).map(|(f, v)| f * v).sum::<f64>();
+            dydt[2 * dim + 2] = -d
+                .tau_friction
+                .iter()
+                .zip(&d.v)
+                .map(|(f, v)| f * v)
+                .sum::<f64>();
         }
         if let Err(e) = result {
             self.record(e);
