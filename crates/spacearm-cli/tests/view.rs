@@ -240,9 +240,9 @@ fn run_view_embeds_the_time_series_decimated_by_the_documented_rule() {
         serde_json::json!([[0.15, 0.0], [0.3, 0.0]])
     );
 
-    // the base: θ₀ from its column (0 here); O from the scenario's a = (5, −5) m/s² from rest
+    // the base: θ₀ and O from their columns (O from a = (5, −5) m/s² from rest)
     assert_eq!(e.json["base_source"]["angle"], "columns");
-    assert_eq!(e.json["base_source"]["position"], "scenario");
+    assert_eq!(e.json["base_source"]["position"], "columns");
     for (j, &t) in e.times.iter().enumerate() {
         let x = 0.5 * 5.0 * t * t;
         let (gx, gy) = (e.column("base_x")[j], e.column("base_y")[j]);
@@ -391,16 +391,25 @@ fn view_writes_the_same_page_as_run_view_and_changes_nothing_else() {
 
 #[test]
 fn view_draws_the_base_from_base_x_and_base_y_columns_when_present() {
-    // a free-floating base writes O's position; the view must take it rather than the scenario's
+    // every run writes O's position (a free base: its state); the view takes it from the columns
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     run_with_view(&paper_scenario("E1-I1"), &dir);
     let path = dir.join("timeseries.csv");
     let text = std::fs::read_to_string(&path).unwrap();
     let mut lines = text.lines();
-    let mut edited = format!("{},base_x,base_y\n", lines.next().unwrap());
+    let header = lines.next().unwrap();
+    let names: Vec<&str> = header.split(',').collect();
+    let (ix, iy) = (
+        names.iter().position(|n| *n == "base_x").unwrap(),
+        names.iter().position(|n| *n == "base_y").unwrap(),
+    );
+    let mut edited = format!("{header}\n");
     for (k, line) in lines.enumerate() {
-        edited.push_str(&format!("{line},{},{}\n", 0.01 * k as f64, -0.5));
+        let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+        cells[ix] = format!("{}", 0.01 * k as f64);
+        cells[iy] = "-0.5".into();
+        edited.push_str(&format!("{}\n", cells.join(",")));
     }
     std::fs::write(&path, edited).unwrap();
     let o = spacearm(&["view", s(&dir), "--quiet"]);
@@ -479,7 +488,7 @@ fn view_of_a_bad_folder_exits_2_naming_what_is_wrong_and_writes_nothing() {
     });
     expect(
         &short_row,
-        &["timeseries.csv:8003:", "2 values, expected 38"],
+        &["timeseries.csv:8003:", "2 values, expected 45"],
     );
     let no_theta2 = case("no-theta2", &|d| {
         let text = csv.replacen("theta2,", "thetaX,", 1);
