@@ -46,6 +46,8 @@
 //! | module | what |
 //! |---|---|
 //! | [`dynamics`] | the stages of [`forward`] (`(&Model, &mut Data)` each), inverse dynamics, Jacobians, the plastic-capture impulse |
+//! | [`free_base`] | a free-floating base: its stages of [`forward`], kinetic energy, the generalized Jacobian J* |
+//! | [`momentum`] | the system's linear and angular momentum and centre of mass, at a [`Data`] or a given state |
 //! | [`columns`] | the table of output columns and [`columns::Selection`] |
 //! | [`energy`] | T_rel, V and the energy balance |
 //! | [`scenario`] | the file format's types ([`scenario::Scenario`]), [`scenario::parse`] |

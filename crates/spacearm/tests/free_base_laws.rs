@@ -5,7 +5,7 @@
 
 use spacearm::dynamics::forward_with_base;
 use spacearm::free_base::{self, BASE_DOF};
-use spacearm::{Data, Model, Trajectory, kinematics, momentum, scenario, simulate};
+use spacearm::{Data, Model, Trajectory, momentum, scenario, simulate};
 
 /// The paper's arm on a small spacecraft (base mass comparable to the arm's, so every coupling
 /// is large), with `extra` appended to the scenario text.
@@ -228,7 +228,7 @@ angular_velocity = 2.5
         .unwrap();
     let d = state_at(&model, &sim.trajectory, k);
     let n = model.n();
-    let pt = kinematics::point_on_last_link_w(&d, model.links[n - 1].length + cap.offset);
+    let pt = spacearm::dynamics::point_on_last_link_w(&d, model.links[n - 1].length + cap.offset);
     let r = [d.base_position_w[0] + pt[0], d.base_position_w[1] + pt[1]];
     let v = cap.velocity.unwrap();
     let p_t = [cap.mass * v[0], cap.mass * v[1]];
@@ -461,7 +461,7 @@ fn the_generalized_jacobian_matches_a_free_simulation_from_zero_momentum() {
     d.q = base_model.initial_angles.clone();
     spacearm::dynamics::kinematics(&base_model, &mut d);
     d.free.com_w = base_model.free_base.as_ref().unwrap().com_from_origin(0.0);
-    spacearm::inertia::mass_matrix(&base_model, &mut d);
+    spacearm::dynamics::mass_matrix(&base_model, &mut d);
     free_base::mass_matrix(&base_model, &mut d);
     let mut jstar = vec![0.0; 3 * n];
     free_base::generalized_jacobian(&d, &mut jstar);

@@ -220,3 +220,19 @@ fn disturbance_channels_follow_the_kind_of_base() {
         "{e}"
     );
 }
+
+#[test]
+fn the_builder_makes_the_free_base_of_the_file() {
+    let from_file = load(FREE).unwrap();
+    let fb = from_file.free_base.clone().expect("a free base");
+    let built = Model::builder(0.5, 100.0)
+        .name("free")
+        // a prescribed acceleration set before is replaced by the free base
+        .acceleration([1.0, 0.0])
+        .free_base(&fb)
+        .build()
+        .unwrap();
+    assert_eq!(built, from_file);
+    // and a variant keeps it
+    assert_eq!(built.to_builder().build().unwrap(), from_file);
+}

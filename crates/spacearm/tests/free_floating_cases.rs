@@ -30,7 +30,7 @@ fn rigid(m: &Model, targets: usize) -> (f64, [f64; 2], f64) {
     let mut links = m.links.clone();
     for c in &m.captures[..targets] {
         let last = links.len() - 1;
-        links[last] = spacearm::capture::attach(&links[last], c);
+        links[last] = spacearm::dynamics::attach(&links[last], c);
     }
     let (mut o, mut phi) = ([0.0f64; 2], 0.0);
     for (l, j) in links.iter().zip(&m.joints) {

@@ -103,10 +103,13 @@ impl ModelBuilder {
 
     /// A periodic base rotation.
     pub fn rotation(mut self, rotation: BaseRotation) -> Self {
-        self.base_table().rotation = base_spec(&BaseMotion {
-            rotation: Some(rotation),
-            ..BaseMotion::at_rest()
-        }, None)
+        self.base_table().rotation = base_spec(
+            &BaseMotion {
+                rotation: Some(rotation),
+                ..BaseMotion::at_rest()
+            },
+            None,
+        )
         .rotation;
         self
     }
