@@ -144,6 +144,35 @@ impl Mutator {
                 lines.swap(line, other);
                 lines.join("\n").into_bytes()
             }
+            // values: hostile numbers, wrong types, deep nesting, huge strings, control characters
+            k @ 5..=9 => self.edit_value(k, lines, line),
+            // truncation
+            10 => {
+                x.truncate(at);
+                x
+            }
+            // a table header from elsewhere
+            _ => {
+                let h = self.pick(&[
+                    "[[link]]",
+                    "[[joint]]",
+                    "[joint.friction]",
+                    "[base.rotation]",
+                    "[[base.disturbance]]",
+                    "[[parameter]]",
+                    "[solver]",
+                    "[[capture]]",
+                    "[[load]]",
+                ]);
+                lines.insert(line.min(lines.len()), h.to_string());
+                lines.join("\n").into_bytes()
+            }
+        }
+    }
+
+    /// Mutation `kind` (5 to 9 of `once`) on the value or the key of line `line`.
+    fn edit_value(&mut self, kind: usize, mut lines: Vec<String>, line: usize) -> Vec<u8> {
+        match kind {
             // a hostile number or a wrong type as a value
             5 | 6 => {
                 let value = if self.below(2) == 0 {
@@ -176,8 +205,8 @@ impl Mutator {
                 }
                 lines.join("\n").into_bytes()
             }
-            // control characters inside a string or a key
-            9 => {
+            // control characters inside a string or a key (9)
+            _ => {
                 let c = self.pick(&CONTROLS);
                 let text = lines.join("\n");
                 match text.find('"') {
@@ -186,27 +215,6 @@ impl Mutator {
                     }
                     _ => format!("\"k{c}ey\" = 1\n{text}").into_bytes(),
                 }
-            }
-            // truncation
-            10 => {
-                x.truncate(at);
-                x
-            }
-            // a table header from elsewhere
-            _ => {
-                let h = self.pick(&[
-                    "[[link]]",
-                    "[[joint]]",
-                    "[joint.friction]",
-                    "[base.rotation]",
-                    "[[base.disturbance]]",
-                    "[[parameter]]",
-                    "[solver]",
-                    "[[capture]]",
-                    "[[load]]",
-                ]);
-                lines.insert(line.min(lines.len()), h.to_string());
-                lines.join("\n").into_bytes()
             }
         }
     }

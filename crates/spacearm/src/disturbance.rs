@@ -470,6 +470,77 @@ impl Table {
     }
 }
 
+/// The parameters of [`Disturbance::new`] that are not the spectrum's own: T > 0, `rms` ≥ 0
+/// (required unless the spectrum is a table), a seed that fits a TOML integer.
+fn check_parameters(
+    spectrum: &Spectrum,
+    rms: Option<f64>,
+    seed: u64,
+    duration: f64,
+) -> Result<(), ModelError> {
+    positive("duration", duration)?;
+    spectrum.validate()?;
+    match rms {
+        Some(r) => {
+            non_negative("rms", r)?;
+        }
+        None if !matches!(spectrum, Spectrum::Table { .. }) => {
+            return Err(ModelError::invalid(
+                "rms",
+                format!("missing: spectrum \"{}\" needs it", spectrum.name()),
+            ));
+        }
+        None => {}
+    }
+    if seed > i64::MAX as u64 {
+        return Err(ModelError::invalid(
+            "seed",
+            format!("must be at most {} (a TOML integer), got {seed}", i64::MAX),
+        ));
+    }
+    Ok(())
+}
+
+/// A_k = sqrt(2 S(f_k) Δf) at f_k = f0 + k Δf, rescaled so that Σ A_k²/2 = rms² when `rms` is
+/// given.
+fn amplitudes(
+    spectrum: &Spectrum,
+    rms: Option<f64>,
+    count: usize,
+    f0: f64,
+    df: f64,
+) -> Result<Vec<f64>, ModelError> {
+    let mut amplitudes: Vec<f64> = (0..count)
+        .map(|k| (2.0 * spectrum.shape(f0 + k as f64 * df) * df).sqrt())
+        .collect();
+    let mean_square: f64 = amplitudes.iter().map(|a| 0.5 * a * a).sum();
+    if let Some(r) = rms {
+        if mean_square == 0.0 && r > 0.0 {
+            return Err(ModelError::invalid(
+                "psd",
+                format!(
+                    "the table has no power at any of its {count} component frequencies, so it cannot be scaled to rms = {r}"
+                ),
+            ));
+        }
+        let scale = if r == 0.0 {
+            0.0
+        } else {
+            r / mean_square.sqrt()
+        };
+        amplitudes.iter_mut().for_each(|a| *a *= scale);
+    }
+    Ok(amplitudes)
+}
+
+/// φ_k uniform on [0, 2π): the top 53 bits of each ChaCha8 output of `seed`.
+fn phases(seed: u64, count: usize) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| TAU * ((rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)))
+        .collect()
+}
+
 impl Disturbance {
     /// Validate the parameters and draw the realization for a run of `duration` T (s).
     ///
@@ -483,59 +554,14 @@ impl Disturbance {
         seed: u64,
         duration: f64,
     ) -> Result<Disturbance, ModelError> {
-        positive("duration", duration)?;
-        spectrum.validate()?;
-        match rms {
-            Some(r) => {
-                non_negative("rms", r)?;
-            }
-            None if !matches!(spectrum, Spectrum::Table { .. }) => {
-                return Err(ModelError::invalid(
-                    "rms",
-                    format!("missing: spectrum \"{}\" needs it", spectrum.name()),
-                ));
-            }
-            None => {}
-        }
-        if seed > i64::MAX as u64 {
-            return Err(ModelError::invalid(
-                "seed",
-                format!("must be at most {} (a TOML integer), got {seed}", i64::MAX),
-            ));
-        }
+        check_parameters(&spectrum, rms, seed, duration)?;
 
         // the grid: K equal bins tiling [lo, hi], Δf ≤ 1/(2T), at most MAX_COMPONENTS
         let (lo, hi) = spectrum.support();
         let (count, df) = grid(lo, hi, duration)?;
         let f0 = lo + 0.5 * df;
-
-        // A_k = sqrt(2 S(f_k) Δf), rescaled so that Σ A_k²/2 = rms²
-        let mut amplitudes: Vec<f64> = (0..count)
-            .map(|k| (2.0 * spectrum.shape(f0 + k as f64 * df) * df).sqrt())
-            .collect();
-        let mean_square: f64 = amplitudes.iter().map(|a| 0.5 * a * a).sum();
-        if let Some(r) = rms {
-            if mean_square == 0.0 && r > 0.0 {
-                return Err(ModelError::invalid(
-                    "psd",
-                    format!(
-                        "the table has no power at any of its {count} component frequencies, so it cannot be scaled to rms = {r}"
-                    ),
-                ));
-            }
-            let scale = if r == 0.0 {
-                0.0
-            } else {
-                r / mean_square.sqrt()
-            };
-            amplitudes.iter_mut().for_each(|a| *a *= scale);
-        }
-
-        // φ_k uniform on [0, 2π): the top 53 bits of each ChaCha8 output
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let phases: Vec<f64> = (0..count)
-            .map(|_| TAU * ((rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)))
-            .collect();
+        let amplitudes = amplitudes(&spectrum, rms, count, f0, df)?;
+        let phases = phases(seed, count);
 
         // the evaluation layout
         let blocks = count.div_ceil(LANES);

@@ -347,6 +347,67 @@ pub struct Dop853<S> {
     cont: [S; 8],
 }
 
+/// Before step `steps` (counted from 0) from `t` with `h`: the step budget and a step still
+/// above round-off (`dop853.f`'s "step size too small" test).
+#[inline]
+fn check_step(t: f64, h: f64, steps: usize, settings: &Settings<'_>) -> Result<(), SimError> {
+    if steps >= settings.max_steps {
+        return Err(SimError::TooManySteps {
+            time: t,
+            max_steps: settings.max_steps,
+            advice: "raise solver.max_steps or loosen the tolerances",
+        });
+    }
+    if h.is_nan() || 0.1 * h <= t.abs() * UROUND {
+        return Err(SimError::StepTooSmall { time: t });
+    }
+    Ok(())
+}
+
+/// Hairer's step-size control (with β = [`BETA`] the Lund stabilization of `dop853.f`).
+#[derive(Debug, Clone, Copy)]
+struct StepControl {
+    /// err^(1/8 − 0.2 β)'s exponent.
+    expo1: f64,
+    /// max(err, 1e-4) of the last accepted step.
+    facold: f64,
+    /// Whether the last step tried was rejected.
+    reject: bool,
+}
+
+impl StepControl {
+    fn new() -> Self {
+        StepControl {
+            expo1: 1.0 / 8.0 - BETA * 0.2,
+            facold: 1e-4,
+            reject: false,
+        }
+    }
+
+    /// After a step of size `h` with error norm `err`: `Ok(next h)` if it is accepted
+    /// (err ≤ 1), `Err(smaller h)` if it is rejected.
+    #[inline]
+    fn next(&mut self, h: f64, err: f64, h_max: f64) -> Result<f64, f64> {
+        // h_new = h / clamp(err^expo1 / facold^β / safe, 1/fac2, 1/fac1)
+        let fac11 = err.powf(self.expo1);
+        let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(1.0 / FAC2, 1.0 / FAC1);
+        if err <= 1.0 {
+            self.facold = err.max(1e-4);
+            let mut h_new = (h / fac).min(h_max);
+            // no growth right after a rejection
+            if self.reject {
+                h_new = h_new.min(h);
+            }
+            self.reject = false;
+            Ok(h_new)
+        } else {
+            // rejected: h_new = h / min(1/fac1, err^expo1 / safe)
+            self.reject = true;
+            Err(h / (1.0 / FAC1).min(fac11 / SAFE))
+        }
+    }
+}
+
 /// out = y + h Σ_j a_j k_j over one sparse row of A.
 #[inline(always)]
 fn combine<S: StateVec, const L: usize>(
@@ -409,12 +470,7 @@ impl<S: StateVec> Dop853<S> {
         F: FnMut(f64, &S, &mut S),
         O: FnMut(&mut Step<'_, S, F>) -> ControlFlow<()>,
     {
-        let n = y0.as_ref().len();
-        assert_eq!(self.y.as_ref().len(), n, "state length");
-        assert_eq!(settings.rtol.len(), n, "rtol length");
-        assert_eq!(settings.atol.len(), n, "atol length");
-        assert!(t_end > t0, "t_end must be after t0");
-        assert!(settings.h_max > 0.0, "h_max must be positive");
+        self.check_arguments(t0, t_end, y0, settings);
         let mut stats = Stats::default();
         let mut t = t0;
         self.y.as_mut().copy_from_slice(y0.as_ref());
@@ -429,21 +485,11 @@ impl<S: StateVec> Dop853<S> {
             self.hinit(f, t, settings)
         };
 
-        let expo1 = 1.0 / 8.0 - BETA * 0.2;
-        let mut facold: f64 = 1e-4;
-        let (mut reject, mut last) = (false, false);
+        let mut control = StepControl::new();
+        let mut last = false;
         let mut steps = 0;
         loop {
-            if steps >= settings.max_steps {
-                return Err(SimError::TooManySteps {
-                    time: t,
-                    max_steps: settings.max_steps,
-                    advice: "raise solver.max_steps or loosen the tolerances",
-                });
-            }
-            if h.is_nan() || 0.1 * h <= t.abs() * UROUND {
-                return Err(SimError::StepTooSmall { time: t });
-            }
+            check_step(t, h, steps, settings)?;
             // a step ending within 1 % of t_end ends there
             if t + 1.01 * h - t_end > 0.0 {
                 h = t_end - t;
@@ -463,49 +509,70 @@ impl<S: StateVec> Dop853<S> {
                 });
             }
 
-            // h_new = h / clamp(err^expo1 / facold^β / safe, 1/fac2, 1/fac1)
-            let fac11 = err.powf(expo1);
-            let fac = (fac11 / facold.powf(BETA) / SAFE).clamp(1.0 / FAC2, 1.0 / FAC1);
-            let mut h_new = h / fac;
-            if err <= 1.0 {
-                // accepted: k_13 = f(t + h, y_1), output, then y ← y_1 and k_1 ← k_13
-                facold = err.max(1e-4);
-                stats.accepted += 1;
-                let t1 = if last { t_end } else { t + h };
-                f(t1, &self.y1, &mut self.k[12]);
-                stats.evaluations += 1;
-                let mut step = Step {
-                    w: self,
-                    f,
-                    t0: t,
-                    t1,
-                    h,
-                    dense_ready: false,
-                };
-                let flow = solout(&mut step);
-                if step.dense_ready {
-                    stats.evaluations += 3;
+            // the step size control accepts (err ≤ 1) or rejects the step, and gives the next h
+            match control.next(h, err, settings.h_max) {
+                Ok(h_new) => {
+                    let t1 = if last { t_end } else { t + h };
+                    let flow = self.accept(f, solout, t, t1, h, &mut stats);
+                    t = t1;
+                    if last || flow.is_break() {
+                        return Ok(stats);
+                    }
+                    h = h_new;
                 }
-                std::mem::swap(&mut self.y, &mut self.y1);
-                self.k.swap(0, 12);
-                t = t1;
-                if last || flow.is_break() {
-                    return Ok(stats);
+                Err(h_new) => {
+                    last = false;
+                    stats.rejected += 1;
+                    h = h_new;
                 }
-                h_new = h_new.min(settings.h_max);
-                if reject {
-                    h_new = h_new.min(h);
-                }
-                reject = false;
-            } else {
-                // rejected: h_new = h / min(1/fac1, err^expo1 / safe)
-                h_new = h / (1.0 / FAC1).min(fac11 / SAFE);
-                reject = true;
-                last = false;
-                stats.rejected += 1;
             }
-            h = h_new;
         }
+    }
+
+    /// An accepted step from `t0` to `t1`: k_13 = f(t1, y_1), `solout`, then y ← y_1 and
+    /// k_1 ← k_13.
+    #[inline(always)]
+    fn accept<F, O>(
+        &mut self,
+        f: &mut F,
+        solout: &mut O,
+        t0: f64,
+        t1: f64,
+        h: f64,
+        stats: &mut Stats,
+    ) -> ControlFlow<()>
+    where
+        F: FnMut(f64, &S, &mut S),
+        O: FnMut(&mut Step<'_, S, F>) -> ControlFlow<()>,
+    {
+        stats.accepted += 1;
+        f(t1, &self.y1, &mut self.k[12]);
+        stats.evaluations += 1;
+        let mut step = Step {
+            w: self,
+            f,
+            t0,
+            t1,
+            h,
+            dense_ready: false,
+        };
+        let flow = solout(&mut step);
+        if step.dense_ready {
+            stats.evaluations += 3;
+        }
+        std::mem::swap(&mut self.y, &mut self.y1);
+        self.k.swap(0, 12);
+        flow
+    }
+
+    /// The shapes and the interval [`Dop853::solve`] needs (a caller's bug otherwise: panics).
+    fn check_arguments(&self, t0: f64, t_end: f64, y0: &S, settings: &Settings<'_>) {
+        let n = y0.as_ref().len();
+        assert_eq!(self.y.as_ref().len(), n, "state length");
+        assert_eq!(settings.rtol.len(), n, "rtol length");
+        assert_eq!(settings.atol.len(), n, "atol length");
+        assert!(t_end > t0, "t_end must be after t0");
+        assert!(settings.h_max > 0.0, "h_max must be positive");
     }
 
     /// Hairer's `hinit`: a first step from an explicit Euler step, such that

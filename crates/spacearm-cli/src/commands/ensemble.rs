@@ -55,14 +55,8 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
     let model = super::load_scenario(&args.scenario)?;
     let ens = Ensemble::new(&model, args.seed)
         .map_err(|e| CliError::bad_input(anyhow!("{}: {e}", args.scenario.display())))?;
-    let n_dist = ens.disturbances;
     let runs = args.runs as usize;
-    let samples = model.sample_count();
-    if !ens.fits(runs) {
-        return Err(CliError::bad_input(anyhow!(
-            "--runs {runs} × {samples} samples is too much to hold (at most {MAX_STORED} stored values); use fewer runs or a lower output_rate"
-        )));
-    }
+    check_size(&ens, runs, model.sample_count())?;
     // every run's model is built when it runs (run 0 now: a bad derived model is a bug)
     ens.model(0)
         .map_err(|e| CliError::failure(anyhow!("run 0: {e}")))?;
@@ -71,6 +65,52 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
     let staging = Staging::begin(&args.out, COMMAND)?;
     let start = std::time::Instant::now();
 
+    let results = run_all(&ens, args, runs)?;
+    interrupt::check()?;
+    // reduce in run order
+    let out = staging.path();
+    let mean_psd = write_tables(out, &model, ens.disturbances, &results)?;
+    draw_figures(out, &model, &results, &mean_psd)?;
+    interrupt::check()?;
+    crate::output::write_json(
+        &out.join("ensemble.json"),
+        &EnsembleJson {
+            name: &model.name,
+            spacearm_version: spacearm_study::SPACEARM_VERSION,
+            runs,
+            seed: args.seed,
+            disturbances: ens.disturbances,
+            samples: model.sample_count(),
+            seed_derivation: SEED_DERIVATION,
+            wall_time_s: start.elapsed().as_secs_f64(),
+        },
+    )
+    .failure()?;
+    let shown = staging.target().display().to_string();
+    staging.commit()?;
+    if !args.quiet {
+        super::note(&format!(
+            "ensemble: {runs} runs of {} in {:.2} s -> {}",
+            escape(&model.name),
+            start.elapsed().as_secs_f64(),
+            escape(&shown)
+        ));
+    }
+    Ok(())
+}
+
+/// Refuse an ensemble whose stored runs would not fit in memory (bad input).
+fn check_size(ens: &Ensemble, runs: usize, samples: usize) -> CliResult<()> {
+    if ens.fits(runs) {
+        return Ok(());
+    }
+    Err(CliError::bad_input(anyhow!(
+        "--runs {runs} × {samples} samples is too much to hold (at most {MAX_STORED} stored values); use fewer runs or a lower output_rate"
+    )))
+}
+
+/// The `runs` runs on the parallel runner, in run order (stopped by a failure or a signal).
+fn run_all(ens: &Ensemble, args: &EnsembleArgs, runs: usize) -> CliResult<Vec<EnsembleRun>> {
     let bar = crate::progress::count_bar(runs as u64, args.quiet, "ensemble");
     let jobs = runner::threads(args.jobs, runs);
     let mut results = Vec::with_capacity(runs);
@@ -102,31 +142,45 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
         b.finish_and_clear();
     }
     ran.map_err(|stop| super::stopped(stop, |i| format!("run {i}")))?;
-    interrupt::check()?;
+    Ok(results)
+}
 
-    // reduce in run order
-    let out = staging.path();
-    let t = model.sample_times();
-    write_ensemble_csv(&out.join("ensemble.csv"), &t, &results).failure()?;
+/// `ensemble.csv`, `runs.csv` and `psd.csv` into `out`; returns the averaged PSD (m²/Hz).
+fn write_tables(
+    out: &std::path::Path,
+    model: &spacearm::Model,
+    disturbances: usize,
+    results: &[EnsembleRun],
+) -> CliResult<Vec<f64>> {
+    write_ensemble_csv(&out.join("ensemble.csv"), &model.sample_times(), results).failure()?;
     interrupt::phase("writing");
     interrupt::check()?;
-    write_runs_csv(&out.join("runs.csv"), n_dist, &results).failure()?;
-    let freqs = psd_frequencies(&model, samples);
-    let mean_psd = mean_psd(&results);
-    {
-        let mut s = String::from("frequency_hz,ender_dy_psd\n");
-        for (f, p) in freqs.iter().zip(&mean_psd) {
-            s.push_str(&format!("{f},{p}\n"));
-        }
-        std::fs::write(out.join("psd.csv"), s)
-            .context("cannot write psd.csv")
-            .failure()?;
+    write_runs_csv(&out.join("runs.csv"), disturbances, results).failure()?;
+    let freqs = psd_frequencies(model, model.sample_count());
+    let mean_psd = mean_psd(results);
+    let mut s = String::from("frequency_hz,ender_dy_psd\n");
+    for (f, p) in freqs.iter().zip(&mean_psd) {
+        s.push_str(&format!("{f},{p}\n"));
     }
-    // figures
+    std::fs::write(out.join("psd.csv"), s)
+        .context("cannot write psd.csv")
+        .failure()?;
+    Ok(mean_psd)
+}
+
+/// `band.{png,svg}` (5/50/95 % of `ender_dy` over time, mm) and `psd.{png,svg}` into `out`.
+fn draw_figures(
+    out: &std::path::Path,
+    model: &spacearm::Model,
+    results: &[EnsembleRun],
+    mean_psd: &[f64],
+) -> CliResult<()> {
+    let t = model.sample_times();
+    let freqs = psd_frequencies(model, model.sample_count());
     let (mut lo, mut med, mut hi) = (Vec::new(), Vec::new(), Vec::new());
     let mut col = vec![0.0; results.len()];
-    for k in 0..samples {
-        for (c, r) in col.iter_mut().zip(&results) {
+    for k in 0..model.sample_count() {
+        for (c, r) in col.iter_mut().zip(results) {
             *c = r.dy[k] * 1e3;
         }
         col.sort_by(f64::total_cmp);
@@ -134,6 +188,7 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
         med.push(percentile(&col, 50.0));
         hi.push(percentile(&col, 95.0));
     }
+    let runs = results.len();
     for ext in ["png", "svg"] {
         let p = out.join(format!("band.{ext}"));
         spacearm_plot::band(
@@ -164,37 +219,12 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
             "PSD (mm²/Hz)",
             &spacearm_plot::SpectrumStyle {
                 markers: &[],
-                max_freq_hz: Some(crate::figures::max_frequency(&model)),
+                max_freq_hz: Some(crate::figures::max_frequency(model)),
                 log_y: true,
             },
         )
         .with_context(|| format!("cannot draw `{}`", p.display()))
         .failure()?;
-    }
-    interrupt::check()?;
-    crate::output::write_json(
-        &out.join("ensemble.json"),
-        &EnsembleJson {
-            name: &model.name,
-            spacearm_version: spacearm_study::SPACEARM_VERSION,
-            runs,
-            seed: args.seed,
-            disturbances: n_dist,
-            samples,
-            seed_derivation: SEED_DERIVATION,
-            wall_time_s: start.elapsed().as_secs_f64(),
-        },
-    )
-    .failure()?;
-    let shown = staging.target().display().to_string();
-    staging.commit()?;
-    if !args.quiet {
-        super::note(&format!(
-            "ensemble: {runs} runs of {} in {:.2} s -> {}",
-            escape(&model.name),
-            start.elapsed().as_secs_f64(),
-            escape(&shown)
-        ));
     }
     Ok(())
 }

@@ -79,49 +79,12 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
     interrupt::check()?;
     let staging = Staging::begin(&args.out, COMMAND)?;
 
-    // one bar over the simulated time of all cases
-    let total_s: f64 = cases.iter().map(|c| c.model.duration).sum();
-    let bar = progress::bar(total_s, args.quiet, "paper");
-    if let Some(bar) = &bar {
-        bar.set_message(format!("0/{} cases", cases.len()));
-    }
-    let jobs = runner::threads(args.jobs, cases.len());
-    let summaries = run_all(&cases, staging.path(), jobs, bar.as_ref());
-    if let Some(bar) = &bar {
-        bar.finish_and_clear();
-    }
-    let summaries = summaries.map_err(|stop| {
-        super::stopped(stop, |i| {
-            format!(
-                "case {} ({})",
-                escape(&cases[i].model.name),
-                escape(&cases[i].file.display().to_string())
-            )
-        })
-    })?;
+    let summaries = run_with_bar(&cases, staging.path(), args)?;
 
     // the overview figure and the report
     interrupt::check()?;
-    let overview: Vec<_> = summaries
-        .iter()
-        .zip(&cases)
-        .map(|(f, c)| {
-            (
-                f.summary.name.clone(),
-                f.t.clone(),
-                f.dx_mm.clone(),
-                f.dy_mm.clone(),
-                crate::figures::events(&c.model),
-            )
-        })
-        .collect();
     let models: Vec<&Model> = cases.iter().map(|c| &c.model).collect();
-    crate::figures::overview(
-        staging.path(),
-        crate::report::overview_title(&models),
-        &overview,
-    )
-    .failure()?;
+    draw_overview(staging.path(), &cases, &models, &summaries)?;
     interrupt::check()?;
     crate::report::write(staging.path(), &models, &summaries).failure()?;
     let index_cases: Vec<_> = summaries
@@ -137,25 +100,7 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
     let summaries: Vec<Summary> = summaries.into_iter().map(|f| f.summary).collect();
 
     // the index, then put the whole directory in place
-    let index = Index {
-        spacearm_version: SPACEARM_VERSION,
-        cases: cases
-            .iter()
-            .zip(&summaries)
-            .map(|(c, s)| IndexEntry {
-                name: s.name.clone(),
-                scenario: c
-                    .file
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-                samples: s.samples,
-                ender_dx: s.ender_dx,
-                ender_dy: s.ender_dy,
-            })
-            .collect(),
-    };
-    output::write_json(&staging.path().join(INDEX), &index).failure()?;
+    output::write_json(&staging.path().join(INDEX), &index(&cases, &summaries)).failure()?;
     let shown = staging.target().display().to_string();
     staging.commit()?;
 
@@ -168,6 +113,74 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
         ));
     }
     Ok(())
+}
+
+/// Every case on the parallel runner under one bar over the simulated time of all cases.
+fn run_with_bar(cases: &[Case], out: &Path, args: &PaperArgs) -> CliResult<Vec<Finished>> {
+    let total_s: f64 = cases.iter().map(|c| c.model.duration).sum();
+    let bar = progress::bar(total_s, args.quiet, "paper");
+    if let Some(bar) = &bar {
+        bar.set_message(format!("0/{} cases", cases.len()));
+    }
+    let jobs = runner::threads(args.jobs, cases.len());
+    let summaries = run_all(cases, out, jobs, bar.as_ref());
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    summaries.map_err(|stop| {
+        super::stopped(stop, |i| {
+            format!(
+                "case {} ({})",
+                escape(&cases[i].model.name),
+                escape(&cases[i].file.display().to_string())
+            )
+        })
+    })
+}
+
+/// `overview.{png,svg}`: every case's ender displacement with its events.
+fn draw_overview(
+    out: &Path,
+    cases: &[Case],
+    models: &[&Model],
+    finished: &[Finished],
+) -> CliResult<()> {
+    let overview: Vec<_> = finished
+        .iter()
+        .zip(cases)
+        .map(|(f, c)| {
+            (
+                f.summary.name.clone(),
+                f.t.clone(),
+                f.dx_mm.clone(),
+                f.dy_mm.clone(),
+                crate::figures::events(&c.model),
+            )
+        })
+        .collect();
+    crate::figures::overview(out, crate::report::overview_title(models), &overview).failure()
+}
+
+/// `index.json`: one entry per case, in the cases' order.
+fn index(cases: &[Case], summaries: &[Summary]) -> Index {
+    Index {
+        spacearm_version: SPACEARM_VERSION,
+        cases: cases
+            .iter()
+            .zip(summaries)
+            .map(|(c, s)| IndexEntry {
+                name: s.name.clone(),
+                scenario: c
+                    .file
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                samples: s.samples,
+                ender_dx: s.ender_dx,
+                ender_dy: s.ender_dy,
+            })
+            .collect(),
+    }
 }
 
 /// `./scenarios/paper` if it exists, else the cases shipped with the source.

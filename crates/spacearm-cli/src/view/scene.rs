@@ -196,27 +196,7 @@ pub fn build(model: &Model, traj: &Trajectory) -> Result<Scene> {
     };
 
     // the arm: the end of each link in the base frame, and the same at rest
-    let rest_angles: Vec<f64> = model.joints.iter().map(|j| j.rest_angle).collect();
-    let mut d = Data::new(model);
-    let rest_points = link_ends_base(model, &rest_angles, &mut d);
-    let mut points = vec![[Vec::new(), Vec::new()]; n];
-    let mut q = vec![0.0; n];
-    let mut max_deflection = 0.0f64;
-    for &k in &frames {
-        for (qi, th) in q.iter_mut().zip(&theta) {
-            *qi = th[k];
-        }
-        for (i, p) in link_ends_base(model, &q, &mut d).into_iter().enumerate() {
-            let r = rest_points[i];
-            max_deflection = max_deflection.max((p[0] - r[0]).hypot(p[1] - r[1]));
-            points[i][0].push(p[0] as f32);
-            points[i][1].push(p[1] as f32);
-        }
-    }
-    for (i, [x, y]) in points.into_iter().enumerate() {
-        cols.push(format!("point{}_x", i + 1), x);
-        cols.push(format!("point{}_y", i + 1), y);
-    }
+    let (rest_points, max_deflection) = arm_columns(model, &theta, &frames, &mut cols);
 
     // the base: from the time series' columns, else from the prescribed motion
     let (base_x, base_y, base_angle, base_source) = base_at_samples(model, traj, t);
@@ -232,26 +212,10 @@ pub fn build(model: &Model, traj: &Trajectory) -> Result<Scene> {
     cols.push("load_mz", mz);
 
     // the plotted signals, as written in the time series
-    let plots = plot_groups(n);
-    for group in &plots {
-        for s in &group.series {
-            if !cols.has(&s.column) {
-                let x = traj
-                    .column(&s.column)
-                    .with_context(|| format!("internal: plot column `{}` is missing", s.column))?;
-                cols.push(s.column.clone(), at_frames(x));
-            }
-        }
-    }
-    let plots = plots
-        .into_iter()
-        .filter_map(|mut g| {
-            g.series.retain(|s| cols.has(&s.column));
-            (!g.series.is_empty()).then_some(g)
-        })
-        .collect();
+    let plots = plot_columns(n, traj, &at_frames, &mut cols)?;
 
     let reach: f64 = model.links.iter().map(|l| l.length).sum();
+    // the columns one after the other, f32 little-endian; the frame times f64
     let mut bytes = Vec::with_capacity(4 * frames.len() * cols.values.len());
     for values in &cols.values {
         for v in values {
@@ -289,6 +253,67 @@ pub fn build(model: &Model, traj: &Trajectory) -> Result<Scene> {
         times: base64::engine::general_purpose::STANDARD.encode(times),
         data: base64::engine::general_purpose::STANDARD.encode(bytes),
     })
+}
+
+/// `point1_x, point1_y, …` (the end of each link in the base frame at each frame) into `cols`;
+/// returns the ends at rest and the largest distance of a link end from its rest position (m).
+fn arm_columns(
+    model: &Model,
+    theta: &[&[f64]],
+    frames: &[usize],
+    cols: &mut Columns,
+) -> (Vec<[f64; 2]>, f64) {
+    let n = model.n();
+    let rest_angles: Vec<f64> = model.joints.iter().map(|j| j.rest_angle).collect();
+    let mut d = Data::new(model);
+    let rest_points = link_ends_base(model, &rest_angles, &mut d);
+    let mut points = vec![[Vec::new(), Vec::new()]; n];
+    let mut q = vec![0.0; n];
+    let mut max_deflection = 0.0f64;
+    for &k in frames {
+        for (qi, th) in q.iter_mut().zip(theta) {
+            *qi = th[k];
+        }
+        for (i, p) in link_ends_base(model, &q, &mut d).into_iter().enumerate() {
+            let r = rest_points[i];
+            max_deflection = max_deflection.max((p[0] - r[0]).hypot(p[1] - r[1]));
+            points[i][0].push(p[0] as f32);
+            points[i][1].push(p[1] as f32);
+        }
+    }
+    for (i, [x, y]) in points.into_iter().enumerate() {
+        cols.push(format!("point{}_x", i + 1), x);
+        cols.push(format!("point{}_y", i + 1), y);
+    }
+    (rest_points, max_deflection)
+}
+
+/// The plot groups of N links with the series the time series has, their columns added to
+/// `cols` (at the frames, by `at_frames`) when not there yet.
+fn plot_columns(
+    n: usize,
+    traj: &Trajectory,
+    at_frames: &dyn Fn(&[f64]) -> Vec<f32>,
+    cols: &mut Columns,
+) -> Result<Vec<PlotGroup>> {
+    let plots = plot_groups(n);
+    for group in &plots {
+        for s in &group.series {
+            if !cols.has(&s.column) {
+                let x = traj
+                    .column(&s.column)
+                    .with_context(|| format!("internal: plot column `{}` is missing", s.column))?;
+                cols.push(s.column.clone(), at_frames(x));
+            }
+        }
+    }
+    Ok(plots
+        .into_iter()
+        .filter_map(|mut g| {
+            g.series.retain(|s| cols.has(&s.column));
+            (!g.series.is_empty()).then_some(g)
+        })
+        .collect())
 }
 
 /// The end of each link in the base frame at joint angles `q`: o₂, …, o_N, p_E (m, from O).

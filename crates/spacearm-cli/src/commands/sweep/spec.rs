@@ -84,17 +84,31 @@ pub fn line_col(text: &str, at: usize) -> (usize, usize) {
 pub fn load(path: &Path) -> CliResult<Sweep> {
     let text = crate::input::read_text(path, "sweep file")?;
     let file = path.to_string_lossy().into_owned();
+    let err = |at: usize, key: &str, msg: String| located(&file, &text, at, key, msg);
     let raw: SweepFile = toml::from_str(&text).map_err(|e| {
         let at = e.span().map_or(0, |s| s.start);
-        let msg = e.message().trim().to_string();
-        located(&file, &text, at, "", msg)
+        err(at, "", e.message().trim().to_string())
     })?;
-    let at = |s: std::ops::Range<usize>| s.start;
-    let err = |span: std::ops::Range<usize>, key: &str, msg: String| {
-        located(&file, &text, at(span), key, msg)
-    };
+    let mode = mode(&raw, &err)?;
+    let parameters = parameters(&raw, &text, mode, &err)?;
+    if mode == Mode::Grid {
+        check_grid_size(&parameters, &err)?;
+    }
+    let base_dir = path.parent().unwrap_or(Path::new("."));
+    Ok(Sweep {
+        scenario: base_dir.join(raw.scenario.get_ref()),
+        scenario_line: line_col(&text, raw.scenario.span().start).0,
+        file,
+        spec: SweepSpec { mode, parameters },
+    })
+}
 
-    let mode = match raw.mode.as_ref().map(|m| (m.get_ref().as_str(), m.span())) {
+/// An error at a byte offset of the sweep file, about a key (see [`located`]).
+type Located<'a> = dyn Fn(usize, &str, String) -> CliError + 'a;
+
+/// `mode` with what it needs: grid (no `samples`, `seed`) or random (`samples`, optional `seed`).
+fn mode(raw: &SweepFile, err: &Located<'_>) -> CliResult<Mode> {
+    match raw.mode.as_ref().map(|m| (m.get_ref().as_str(), m.span())) {
         None | Some(("grid", _)) => {
             for (name, given) in [
                 ("samples", raw.samples.as_ref().map(|s| s.span())),
@@ -102,18 +116,18 @@ pub fn load(path: &Path) -> CliResult<Sweep> {
             ] {
                 if let Some(span) = given {
                     return Err(err(
-                        span,
+                        span.start,
                         name,
                         format!("`{name}` is for random mode (mode = \"random\")"),
                     ));
                 }
             }
-            Mode::Grid
+            Ok(Mode::Grid)
         }
         Some(("random", span)) => {
             let samples = raw.samples.as_ref().ok_or_else(|| {
                 err(
-                    span.clone(),
+                    span.start,
                     "samples",
                     "random mode needs `samples` (the number of runs)".into(),
                 )
@@ -121,7 +135,7 @@ pub fn load(path: &Path) -> CliResult<Sweep> {
             let n = *samples.get_ref();
             if n < 1 || n as u64 > MAX_RUNS {
                 return Err(err(
-                    samples.span(),
+                    samples.span().start,
                     "samples",
                     format!("must be 1 to {MAX_RUNS} runs, got {n}"),
                 ));
@@ -131,47 +145,52 @@ pub fn load(path: &Path) -> CliResult<Sweep> {
                 Some(s) if *s.get_ref() >= 0 => *s.get_ref() as u64,
                 Some(s) => {
                     return Err(err(
-                        s.span(),
+                        s.span().start,
                         "seed",
                         format!("must not be negative, got {}", s.get_ref()),
                     ));
                 }
             };
-            Mode::Random {
+            Ok(Mode::Random {
                 samples: n as u64,
                 seed,
-            }
+            })
         }
-        Some((other, span)) => {
-            return Err(err(
-                span,
-                "mode",
-                format!(
-                    "unknown mode {:?}; expected \"grid\" or \"random\"",
-                    escape(other)
-                ),
-            ));
-        }
-    };
+        Some((other, span)) => Err(err(
+            span.start,
+            "mode",
+            format!(
+                "unknown mode {:?}; expected \"grid\" or \"random\"",
+                escape(other)
+            ),
+        )),
+    }
+}
 
+/// The `[[parameter]]` tables: at least one, each key non-empty and swept by one parameter only,
+/// each with a domain that fits the mode.
+fn parameters(
+    raw: &SweepFile,
+    text: &str,
+    mode: Mode,
+    err: &Located<'_>,
+) -> CliResult<Vec<Parameter>> {
     if raw.parameters.is_empty() {
-        return Err(located(
-            &file,
-            &text,
+        return Err(err(
             0,
             "parameter",
-            "the sweep has no [[parameter]] table",
+            "the sweep has no [[parameter]] table".into(),
         ));
     }
     let mut parameters: Vec<Parameter> = Vec::new();
     for (i, p) in raw.parameters.iter().enumerate() {
-        let line = line_col(&text, p.span().start).0;
+        let line = line_col(text, p.span().start).0;
         let p = p.get_ref();
         let name = |field: &str| format!("parameter[{i}].{field}");
         let key = p.key.get_ref().trim().to_string();
         if key.is_empty() {
             return Err(err(
-                p.key.span(),
+                p.key.span().start,
                 &name("key"),
                 "is empty; give a key path such as \"joint[0].stiffness\"".into(),
             ));
@@ -180,7 +199,7 @@ pub fn load(path: &Path) -> CliResult<Sweep> {
         if let Some(other) = parameters.iter().position(|q| overlaps(&q.key, &key)) {
             let q = &parameters[other];
             return Err(err(
-                p.key.span(),
+                p.key.span().start,
                 &name("key"),
                 format!(
                     "`{}` is also set by parameter[{other}] (`{}`, line {}); each value may be swept by one parameter only",
@@ -190,44 +209,39 @@ pub fn load(path: &Path) -> CliResult<Sweep> {
                 ),
             ));
         }
-        let domain =
-            domain(p, mode, &name).map_err(|(span, field, msg)| err(span, &name(field), msg))?;
+        let domain = domain(p, mode, &name)
+            .map_err(|(span, field, msg)| err(span.start, &name(field), msg))?;
         parameters.push(Parameter { key, domain, line });
     }
-    if mode == Mode::Grid {
-        let mut total: u64 = 1;
-        for p in &parameters {
-            total = total.saturating_mul(p.domain.len());
-        }
-        if total > MAX_RUNS {
-            let counts: Vec<String> = parameters
-                .iter()
-                .map(|p| p.domain.len().to_string())
-                .collect();
-            return Err(located(
-                &file,
-                &text,
-                0,
-                "parameter",
-                format!(
-                    "the grid has {} runs ({}); at most {MAX_RUNS}: use fewer values or mode = \"random\"",
-                    if total == u64::MAX {
-                        "more than 1.8e19".to_string()
-                    } else {
-                        total.to_string()
-                    },
-                    counts.join(" × ")
-                ),
-            ));
-        }
+    Ok(parameters)
+}
+
+/// A grid of at most [`MAX_RUNS`] runs.
+fn check_grid_size(parameters: &[Parameter], err: &Located<'_>) -> CliResult<()> {
+    let mut total: u64 = 1;
+    for p in parameters {
+        total = total.saturating_mul(p.domain.len());
     }
-    let base_dir = path.parent().unwrap_or(Path::new("."));
-    Ok(Sweep {
-        scenario: base_dir.join(raw.scenario.get_ref()),
-        scenario_line: line_col(&text, raw.scenario.span().start).0,
-        file,
-        spec: SweepSpec { mode, parameters },
-    })
+    if total <= MAX_RUNS {
+        return Ok(());
+    }
+    let counts: Vec<String> = parameters
+        .iter()
+        .map(|p| p.domain.len().to_string())
+        .collect();
+    Err(err(
+        0,
+        "parameter",
+        format!(
+            "the grid has {} runs ({}); at most {MAX_RUNS}: use fewer values or mode = \"random\"",
+            if total == u64::MAX {
+                "more than 1.8e19".to_string()
+            } else {
+                total.to_string()
+            },
+            counts.join(" × ")
+        ),
+    ))
 }
 
 type FieldError = (std::ops::Range<usize>, &'static str, String);
