@@ -70,12 +70,17 @@ fn spectrogram_window_s(model: &Model, modes: &[Mode]) -> f64 {
         .max(shortest)
 }
 
-/// The instants every time plot marks: each load pulse's start and end, each capture.
+/// The instants every time plot marks: each load pulse's start and end (a load table's first
+/// and last time), each capture.
 pub fn events(model: &Model) -> Vec<Event> {
     let mut e: Vec<Event> = Vec::new();
     for l in &model.loads {
-        e.push(Event::new(l.start, "pulse"));
-        e.push(Event::new(l.start + l.duration, "end"));
+        let (start, end) = match l {
+            spacearm::Load::Pulse(p) => (p.start, p.end()),
+            spacearm::Load::Table(t) => t.table.span(),
+        };
+        e.push(Event::new(start, "pulse"));
+        e.push(Event::new(end, "end"));
     }
     for c in &model.captures {
         e.push(Event::new(c.time, "capture"));

@@ -249,6 +249,7 @@ fn run_writes_timeseries_summary_and_resolved_scenario() {
         "final_spring",
         "work_load",
         "work_base",
+        "work_drive",
         "friction_dissipation",
         "capture_energy",
     ] {

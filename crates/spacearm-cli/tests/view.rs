@@ -486,9 +486,13 @@ fn view_of_a_bad_folder_exits_2_naming_what_is_wrong_and_writes_nothing() {
     let short_row = case("short", &|d| {
         std::fs::write(d.join("timeseries.csv"), format!("{csv}1,2\n")).unwrap();
     });
+    let columns = csv.lines().next().unwrap().split(',').count();
     expect(
         &short_row,
-        &["timeseries.csv:8003:", "2 values, expected 45"],
+        &[
+            "timeseries.csv:8003:",
+            &format!("2 values, expected {columns}"),
+        ],
     );
     let no_theta2 = case("no-theta2", &|d| {
         let text = csv.replacen("theta2,", "thetaX,", 1);

@@ -97,7 +97,17 @@ fn load_file(py: Python<'_>, path: &Path) -> PyResult<spacearm::Model> {
         std::fs::read(path).map_err(|e| os_error(&e, format!("{}: {e}", path.display())))?;
     let text = String::from_utf8(bytes)
         .map_err(|e| value_error(py, &file, "", format!("not UTF-8 text: {e}")))?;
-    spacearm::scenario::load_str(&text, &file).map_err(|e| scenario_error(py, &e))
+    // table files ([[load]] file, [base.motion] file) are found relative to the scenario
+    spacearm::scenario::load_str_with(&text, &file, &mut |name| {
+        let table = spacearm::scenario::table_path(&file, name);
+        let text = std::fs::read_to_string(&table)
+            .map_err(|e| format!("cannot read table file `{}`: {e}", table.display()))?;
+        Ok(spacearm::scenario::TableFile {
+            path: table.to_string_lossy().into_owned(),
+            text,
+        })
+    })
+    .map_err(|e| scenario_error(py, &e))
 }
 
 /// The `OSError` subclass Python would raise for `e`.

@@ -320,6 +320,8 @@ pub struct EnergySummary {
     pub work_load: f64,
     /// Work of the base's inertial forces (J).
     pub work_base: f64,
+    /// Work of the joint drives (J).
+    pub work_drive: f64,
     /// Energy dissipated by joint friction (J).
     pub friction_dissipation: f64,
     /// Kinetic energy change at captures (J).
@@ -362,6 +364,7 @@ pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Su
             final_spring: last("spring_energy")?,
             work_load: last("work_load")?,
             work_base: last("work_base")?,
+            work_drive: last("work_drive")?,
             friction_dissipation: last("friction_dissipation")?,
             capture_energy: last("capture_energy")?,
         },

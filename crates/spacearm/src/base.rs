@@ -9,6 +9,7 @@
 //! derivative, so θ₀, ω_z, α_z (and v_W, a_W) stay consistent.
 
 use crate::disturbance::{Channel, Disturbance};
+use crate::tables::CubicSpline;
 
 /// The prescribed base motion.
 ///
@@ -26,6 +27,11 @@ use crate::disturbance::{Channel, Disturbance};
 /// A constant velocity has no inertial effect on the arm (Excitation 1); it is kept so that the
 /// output records the case as the paper states it, and for the capture of a target whose velocity
 /// is given in the world frame.
+///
+/// With a measured `motion` (`[base.motion]`) the deterministic part is the table's instead:
+/// θ₀, ω_z, α_z and v_W, a_W are the values and derivatives of its splines ([`MotionTable`]);
+/// `velocity`, `acceleration` and `rotation` are then zero and `None` (the reader refuses them
+/// together), and disturbances still add.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BaseMotion {
     /// Velocity of O at t = 0, world frame (m/s).
@@ -36,6 +42,78 @@ pub struct BaseMotion {
     pub rotation: Option<BaseRotation>,
     /// Random disturbances, added to the motion above (realizations drawn when built).
     pub disturbances: Vec<Disturbance>,
+    /// A measured motion replacing the deterministic part, if any.
+    pub motion: Option<MotionTable>,
+}
+
+/// A measured base motion (`[base.motion]`, the columns `t, x, y, angle` of a CSV file): O's
+/// world position (m) and the base angle θ₀ (rad) at strictly increasing times (s), each column
+/// interpolated by the not-a-knot cubic spline of SciPy's `CubicSpline` (its default), whose
+/// first and second derivatives are the velocity and acceleration:
+///
+/// ```text
+/// θ₀ = s_θ(t),  ω_z = s_θ′(t),  α_z = s_θ″(t),   v_W = (s_x′, s_y′),  a_W = (s_x″, s_y″)
+/// ```
+///
+/// The spline is C² (its acceleration is continuous, its jerk jumps at the knots, so every knot
+/// is an event). A run must lie inside [t₀, t_last] ([`crate::Model::validate`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionTable {
+    /// t_j (s), ≥ 2 strictly increasing times.
+    pub(crate) times: Vec<f64>,
+    /// x_j, y_j (m): O in the world frame.
+    pub(crate) x: Vec<f64>,
+    pub(crate) y: Vec<f64>,
+    /// θ₀,j (rad).
+    pub(crate) angle: Vec<f64>,
+    /// The splines of `x`, `y`, `angle`.
+    splines: [CubicSpline; 3],
+}
+
+impl MotionTable {
+    /// The smallest number of rows a motion table may have: two (SciPy's `CubicSpline` takes
+    /// two points as the line through them, three as the parabola, four or more not-a-knot).
+    pub const MIN_ROWS: usize = 2;
+
+    /// The table through the given samples (equal lengths, ≥ 2 strictly increasing times;
+    /// [`crate::tables::parse_csv`] checks a file's).
+    ///
+    /// # Panics
+    /// If the columns differ in length or have fewer than 2 values.
+    pub fn new(times: Vec<f64>, x: Vec<f64>, y: Vec<f64>, angle: Vec<f64>) -> MotionTable {
+        let splines = [
+            CubicSpline::new(&times, &x),
+            CubicSpline::new(&times, &y),
+            CubicSpline::new(&times, &angle),
+        ];
+        MotionTable {
+            times,
+            x,
+            y,
+            angle,
+            splines,
+        }
+    }
+
+    /// (value, first, second derivative) of x, y and θ₀ at `t`.
+    #[inline]
+    pub fn eval(&self, t: f64) -> [[f64; 3]; 3] {
+        [
+            self.splines[0].eval(t),
+            self.splines[1].eval(t),
+            self.splines[2].eval(t),
+        ]
+    }
+
+    /// The first and last time (s).
+    pub fn span(&self) -> (f64, f64) {
+        (self.times[0], self.times[self.times.len() - 1])
+    }
+
+    /// The samples: times t_j (s), x_j, y_j (m), θ₀,j (rad).
+    pub fn samples(&self) -> [&[f64]; 4] {
+        [&self.times, &self.x, &self.y, &self.angle]
+    }
 }
 
 /// Periodic base rotation rate `ω_z(t) = rate_amplitude·cos(2π·frequency·t + phase)`.
@@ -72,6 +150,7 @@ impl BaseMotion {
             acceleration: [0.0; 2],
             rotation: None,
             disturbances: vec![],
+            motion: None,
         }
     }
 
@@ -86,6 +165,15 @@ impl BaseMotion {
             ],
             ..BaseState::default()
         };
+        if let Some(m) = &self.motion {
+            // θ₀, ω, α and v_W, a_W from the splines
+            let [x, y, a] = m.eval(t);
+            s.angle = a[0];
+            s.rate = a[1];
+            s.alpha = a[2];
+            s.velocity_w = [x[1], y[1]];
+            s.accel_w = [x[2], y[2]];
+        }
         if let Some(r) = self.rotation {
             // ω = A cos(Ωt + φ), θ₀ = A/Ω (sin(Ωt + φ) − sin φ), α = −AΩ sin(Ωt + φ)
             let w = 2.0 * std::f64::consts::PI * r.frequency;
@@ -140,7 +228,8 @@ impl BaseMotion {
     /// True when the base frame is inertial (no acceleration, no rotation, no disturbance of
     /// non-zero amplitude).
     pub fn is_inertial(&self) -> bool {
-        self.acceleration == [0.0, 0.0]
+        self.motion.is_none()
+            && self.acceleration == [0.0, 0.0]
             && self.rotation.is_none_or(|r| r.rate_amplitude == 0.0)
             && self.disturbances.iter().all(Disturbance::is_zero)
     }
@@ -161,6 +250,7 @@ mod tests {
                 phase: 0.4,
             }),
             disturbances: vec![],
+            motion: None,
         };
         assert_eq!(b.state(0.0).angle, 0.0);
         let h = 1e-6;

@@ -90,3 +90,17 @@ pub(crate) fn positive_count(key: &str, n: u64) -> Result<u64, ModelError> {
 pub(crate) fn quoted<const N: usize>(names: [&str; N]) -> String {
     names.map(|n| format!("\"{n}\"")).join(", ")
 }
+
+/// `t` if its values are finite and strictly increasing; element keys are `key[i]`.
+pub(crate) fn increasing(key: &str, t: &[f64]) -> Result<(), ModelError> {
+    for (i, &x) in t.iter().enumerate() {
+        finite(&format!("{key}[{i}]"), x)?;
+        if i > 0 && x <= t[i - 1] {
+            return Err(ModelError::invalid(
+                format!("{key}[{i}]"),
+                format!("times must increase strictly, got {x} after {}", t[i - 1]),
+            ));
+        }
+    }
+    Ok(())
+}

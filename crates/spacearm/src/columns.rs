@@ -337,7 +337,7 @@ pub const COLUMNS: &[Column] = &[
         "N·m",
         G::Torques,
         S::Forward,
-        "spring torque −kᵢ(θᵢ − θ_rest,i); the five sources sum to M θ̈",
+        "spring torque −kᵢ(θᵢ − θ_rest,i); the six sources sum to M θ̈",
         |s, i| s.data.tau_spring[i],
     ),
     column(
@@ -373,6 +373,14 @@ pub const COLUMNS: &[Column] = &[
         |s, i| s.data.tau_coriolis[i],
     ),
     column(
+        "tau_drive{i}",
+        "N·m",
+        G::Torques,
+        S::Forward,
+        "torque of the joint's drive (`[joint.drive]`; 0 without one)",
+        |s, i| s.data.tau_drive[i],
+    ),
+    column(
         "kinetic_energy",
         "J",
         G::Energy,
@@ -405,6 +413,14 @@ pub const COLUMNS: &[Column] = &[
         |s, _| s.energy.work_base,
     ),
     column(
+        "work_drive",
+        "J",
+        G::Energy,
+        S::Energy,
+        "∫ θ̇ᵀτ_drive dt since t = 0",
+        |s, _| s.energy.work_drive,
+    ),
+    column(
         "friction_dissipation",
         "J",
         G::Energy,
@@ -425,7 +441,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "(T + V) − (T + V)(0) − work_load − work_base + friction_dissipation − capture_energy (T: `kinetic_energy`): zero but for integration error (interpolated samples carry the dense output's error)",
+        "(T + V) − (T + V)(0) − work_load − work_base − work_drive + friction_dissipation − capture_energy (T: `kinetic_energy`): zero but for integration error (interpolated samples carry the dense output's error)",
         |s, _| s.energy.residual,
     ),
     column(

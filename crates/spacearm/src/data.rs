@@ -14,20 +14,22 @@ use crate::model::{Link, Model};
 /// computed, then private scratch.
 ///
 /// ```
-/// use spacearm::{Data, Model, forward};
+/// use spacearm::{Data, Model, dynamics::forward_with_base};
 ///
 /// let model = Model::paper_arm(1.0);
 /// let mut d = Data::new(&model);
-/// // the arm bent at its second joint, swinging, with a 10 N ender force along y
+/// // the arm bent at its second joint, swinging, with a 10 N ender force along y (set by hand:
+/// // `forward` would take the model's loads at `d.t`; this reads the force and base state given)
 /// d.q.copy_from_slice(&[0.0, 0.3]);
 /// d.v.copy_from_slice(&[1.0, 0.0]);
 /// d.force_w = [0.0, 10.0];
-/// forward(&model, &mut d)?;
+/// forward_with_base(&model, &mut d)?;
 /// // M θ̈ = the sum of the sources, each kept apart
 /// let n = d.n;
 /// for i in 0..n {
 ///     let m_a: f64 = (0..n).map(|j| d.mass_matrix[i * n + j] * d.a[j]).sum();
-///     let sources = d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] + d.tau_coriolis[i] + d.tau_base[i];
+///     let sources = d.tau_spring[i] + d.tau_friction[i] + d.tau_drive[i] + d.tau_load[i]
+///         + d.tau_coriolis[i] + d.tau_base[i];
 ///     assert!((m_a - sources).abs() < 1e-12 * sources.abs().max(1.0));
 /// }
 /// # Ok::<(), spacearm::SimError>(())
@@ -48,18 +50,27 @@ pub struct Data {
     /// one (m, kg, kg·m²); set to the model's links by [`Data::new`], rewritten by the simulator
     /// at each capture ([`crate::capture::attach`]).
     pub bodies: Vec<Link>,
-    /// F (2, N): ender force acting now, world; written by the simulator per event-free piece.
+    /// t_p (s): a time inside the event-free piece [t_a, t_b] being integrated (its midpoint),
+    /// written by the simulator per piece; `None` (the default) for an evaluation at one
+    /// instant. Sources that switch at events (load edges, the ends and knots of tables) take
+    /// their on/off state and segment from it, so a piece sees the same sources up to and
+    /// including its ends; with `None` they switch at `t` (on half-open intervals [start, end)).
+    pub piece_time: Option<f64>,
+    /// F (2, N): ender force acting at `t`, world; written by [`crate::forward`] (stage 1,
+    /// [`crate::loads::ender_load`]) from the model's loads ([`crate::dynamics::forward_with_base`]
+    /// reads whatever it holds).
     pub force_w: [f64; 2],
-    /// M_z (N·m): ender moment acting now; written by the simulator per event-free piece.
+    /// M_z (N·m): ender moment acting at `t`; written with `force_w`.
     pub moment: f64,
     /// r_O (2, m): position of O in the world. Free base: part of the state, written by the
     /// simulator; prescribed base: written for output rows from `BaseMotion::position`.
     pub base_position_w: [f64; 2],
     /// F_B (2, N): force of the base loads (`[[base.load]]`) acting now at the base's centre of
-    /// mass, world (free base only); written by the simulator per event-free piece.
+    /// mass, world (free base only); written by `free_base::forward` (stage 1, on or off by
+    /// `piece_time`; `free_base::forward_with_loads` reads whatever it holds).
     pub base_force_w: [f64; 2],
-    /// M_B (N·m): moment of the base loads acting now (free base only); written by the
-    /// simulator per event-free piece.
+    /// M_B (N·m): moment of the base loads acting now (free base only); written with
+    /// `base_force_w`.
     pub base_moment: f64,
 
     // ---- stage 1, base state: written by `dynamics::forward` ----
@@ -103,6 +114,9 @@ pub struct Data {
     pub tau_friction: Vec<f64>,
     /// τ_load = J_Eᵀ F + M_z·1; written by `dynamics::load_torque`.
     pub tau_load: Vec<f64>,
+    /// τ_drive: the joint drives' torques ([`crate::drive`]; 0 at a joint without one), at `t`
+    /// with on/off by `piece_time`; written by `dynamics::joint_torques`.
+    pub tau_drive: Vec<f64>,
 
     // ---- stage 6, acceleration: written by `dynamics::acceleration` ----
     /// τ_total (N, N·m): the sum of all sources.
@@ -122,7 +136,7 @@ pub struct Data {
     pub ender_acc_b: [f64; 2],
     /// τ_inverse = ID(θ, θ̇, θ̈ = `a`; base) (N, N·m): the joint torques that produce `a` in the
     /// base state `base`, with no other force acting; written by `dynamics::rnea` (after
-    /// [`crate::forward`] it equals τ_spring + τ_friction + τ_load).
+    /// [`crate::forward`] it equals τ_spring + τ_friction + τ_load + τ_drive).
     pub tau_inverse: Vec<f64>,
 
     // ---- the free base (D = N + 3 coordinates (x_O, y_O, θ₀, θ)); unused for a prescribed base ----
@@ -193,6 +207,7 @@ impl Data {
             q: model.initial_angles.clone(),
             v: model.initial_rates.clone(),
             bodies: model.links.clone(),
+            piece_time: None,
             force_w: [0.0; 2],
             moment: 0.0,
             base_position_w: [0.0; 2],
@@ -219,6 +234,7 @@ impl Data {
             tau_spring: vec![0.0; n],
             tau_friction: vec![0.0; n],
             tau_load: vec![0.0; n],
+            tau_drive: vec![0.0; n],
             tau_total: vec![0.0; n],
             mass_chol: vec![0.0; n * n],
             a: vec![0.0; n],

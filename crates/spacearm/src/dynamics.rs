@@ -4,7 +4,7 @@
 //! With the base motion prescribed, the Lagrange equations of the joint coordinates θ are
 //!
 //! ```text
-//! M(θ) θ̈ = τ_spring + τ_friction + τ_load + τ_coriolis + τ_base
+//! M(θ) θ̈ = τ_spring + τ_friction + τ_drive + τ_load + τ_coriolis + τ_base
 //! ```
 //!
 //! derived in `docs/model.md`. Both bias terms come from one recursive Newton–Euler pass
@@ -17,18 +17,18 @@
 //! ```
 //!
 //! where ID is the inverse dynamics. Keeping them apart gives the power balance used for energy
-//! bookkeeping: d/dt(½θ̇ᵀMθ̇ + V_spring) = θ̇ᵀ(τ_load + τ_base + τ_friction), since
+//! bookkeeping: d/dt(½θ̇ᵀMθ̇ + V_spring) = θ̇ᵀ(τ_load + τ_base + τ_friction + τ_drive), since
 //! θ̇ᵀ(½Ṁθ̇ + τ_coriolis) = 0.
 //!
 //! ## The stages (the order of [`forward`], like MuJoCo's `mj_forward`)
 //!
 //! | stage | function | reads | writes |
 //! |---|---|---|---|
-//! | 1 base state | [`forward`] (`BaseMotion::state`) | `t`, model.base | `base` |
+//! | 1 inputs at t | [`forward`] (`BaseMotion::state`, [`crate::loads::ender_load`]) | `t`, `piece_time`, model.base, model.loads | `base`, `force_w`, `moment` |
 //! | 2 kinematics | [`kinematics`] | `q`, `base.angle` | `cos_w, sin_w, cos_b, sin_b, joint_w, ender_w, ender_b` |
 //! | 3 mass matrix | [`mass_matrix`] | stage 2, `bodies` | `mass_matrix` |
 //! | 4 bias | [`bias`] (two RNEA passes) | stage 2, `v`, `base` | `tau_coriolis, tau_base` |
-//! | 5 joint and load forces | [`joint_torques`], [`load_torque`] | `q`, `v`, stage 2, `force_w`, `moment` | `tau_spring, tau_friction, tau_load` |
+//! | 5 joint and load forces | [`joint_torques`], [`load_torque`] | `t`, `piece_time`, `q`, `v`, stage 2, `force_w`, `moment` | `tau_spring, tau_friction, tau_drive, tau_load` |
 //! | 6 acceleration | [`acceleration`] | stages 3–5 | `tau_total, mass_chol, a` |
 //!
 //! On request: [`rnea`] (inverse dynamics of `a` → `tau_inverse`), [`ender_motion`]
@@ -122,7 +122,8 @@ pub(crate) fn newton_euler(
 /// τ_inverse = M θ̈ − τ_coriolis − τ_base
 /// ```
 ///
-/// so after [`forward`], `tau_inverse` = τ_spring + τ_friction + τ_load (a test checks it).
+/// so after [`forward`], `tau_inverse` = τ_spring + τ_friction + τ_drive + τ_load (a test
+/// checks it).
 pub fn rnea(_model: &Model, d: &mut Data) {
     let b = d.base;
     newton_euler(d, true, b.rate, b.alpha, b.accel_w);
@@ -155,15 +156,25 @@ pub fn bias(_model: &Model, d: &mut Data) {
     }
 }
 
-/// Stage 5a: write the joint forces `d.tau_spring` = −K(θ − θ_rest) (eq. 15) and
-/// `d.tau_friction` = −f(θ̇) (eq. 14 or another law) for `d.q`, `d.v`.
+/// Stage 5a: write the joint forces `d.tau_spring` = −K(θ − θ_rest) (eq. 15),
+/// `d.tau_friction` = −f(θ̇) (eq. 14 or another law) and `d.tau_drive` (the joint drives,
+/// [`crate::drive`], at `d.t`; on/off by `d.piece_time`) for `d.q`, `d.v`.
 #[inline(always)]
 pub fn joint_torques(model: &Model, d: &mut Data) {
+    let (t, inside) = (d.t, d.piece_time.unwrap_or(d.t));
     let joints = model.joints.iter().zip(&d.q).zip(&d.v);
-    let out = d.tau_spring.iter_mut().zip(&mut d.tau_friction);
-    for (((j, &q), &v), (spring, friction)) in joints.zip(out) {
+    let out = d
+        .tau_spring
+        .iter_mut()
+        .zip(&mut d.tau_friction)
+        .zip(&mut d.tau_drive);
+    for (((j, &q), &v), ((spring, friction), drive)) in joints.zip(out) {
         *spring = spring::spring_torque(j.stiffness, j.rest_angle, q);
         *friction = -j.friction.torque(v);
+        *drive = j
+            .drive
+            .as_ref()
+            .map_or(0.0, |dr| dr.torque(t, inside, q, v));
     }
 }
 
@@ -190,10 +201,9 @@ pub fn load_torque(_model: &Model, d: &mut Data) {
 /// validated model at a finite state) or θ̈ is not finite.
 pub fn acceleration(_model: &Model, d: &mut Data) -> Result<(), SimError> {
     let n = d.n;
-    // τ_total = τ_spring + τ_friction + τ_load + τ_coriolis + τ_base
+    // τ_total = τ_spring + τ_friction + τ_drive + τ_load + τ_coriolis + τ_base
     for i in 0..n {
-        d.tau_total[i] =
-            d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] + d.tau_coriolis[i] + d.tau_base[i];
+        d.tau_total[i] = total(d, i);
         d.a[i] = d.tau_total[i];
     }
     // θ̈ = M⁻¹ τ_total = L⁻ᵀ L⁻¹ τ_total
@@ -202,6 +212,17 @@ pub fn acceleration(_model: &Model, d: &mut Data) -> Result<(), SimError> {
     }
     linalg::cholesky_solve(&d.mass_chol, n, &mut d.a);
     finite_acceleration(d)
+}
+
+/// τ_total,i: the sum of every source at joint `i`.
+#[inline(always)]
+fn total(d: &Data, i: usize) -> f64 {
+    d.tau_spring[i]
+        + d.tau_friction[i]
+        + d.tau_drive[i]
+        + d.tau_load[i]
+        + d.tau_coriolis[i]
+        + d.tau_base[i]
 }
 
 /// The forward dynamics at time `d.t`, state (θ = `d.q`, θ̇ = `d.v`): fills every stage of `d`
@@ -216,12 +237,14 @@ pub fn forward(model: &Model, d: &mut Data) -> Result<(), SimError> {
     if model.free_base.is_some() {
         return crate::free_base::forward(model, d);
     }
-    // 1. base motion at t
+    // 1. base motion and ender load at t
     d.base = model.base.state(d.t);
+    crate::loads::ender_load(model, d);
     forward_with_base(model, d)
 }
 
-/// [`forward`] with the base state already in `d.base` (stages 2–6). For N = 2 it computes
+/// [`forward`] with the base state already in `d.base` and the ender load in `d.force_w`,
+/// `d.moment` (stages 2–6). For N = 2 it computes
 /// stages 3–6 in closed form (the same equations, fewer operations); otherwise, and always in
 /// [`forward_general`], by the recursive algorithms.
 #[inline]
@@ -291,8 +314,7 @@ fn forward_two_link(model: &Model, d: &mut Data) -> Result<(), SimError> {
     load_torque(model, d);
     // 6. θ̈ = M⁻¹ τ_total (2×2, by Cramer's rule; M is SPD for positive masses)
     for i in 0..2 {
-        d.tau_total[i] =
-            d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] + d.tau_coriolis[i] + d.tau_base[i];
+        d.tau_total[i] = total(d, i);
     }
     let det = m11 * m22 - m12 * m12;
     if det.is_nan() || det <= 0.0 || m11 <= 0.0 {

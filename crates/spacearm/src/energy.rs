@@ -4,19 +4,21 @@
 //! ```text
 //! T_rel = ½ θ̇ᵀ M(θ) θ̇                 (kinetic energy relative to the base frame)
 //! V     = ½ Σ kᵢ (θᵢ − θ_rest,i)²       (spring energy)
-//! (T_rel + V)(t) − (T_rel + V)(0) = W_load + W_base − D_friction + ΔT_capture
+//! (T_rel + V)(t) − (T_rel + V)(0) = W_load + W_base + W_drive − D_friction + ΔT_capture
 //! ```
 //!
-//! with the works W_load = ∫ θ̇ᵀτ_load dt, W_base = ∫ θ̇ᵀτ_base dt and the dissipation
+//! with the works W_load = ∫ θ̇ᵀτ_load dt, W_base = ∫ θ̇ᵀτ_base dt, W_drive = ∫ θ̇ᵀτ_drive dt
+//! (the joint drives, an external input like the ender load) and the dissipation
 //! D_friction = −∫ θ̇ᵀτ_friction dt ≥ 0 integrated alongside the motion, and ΔT_capture the sum of
 //! the jumps of T_rel at captures. The power balance behind it, d/dt(T_rel + V) =
-//! θ̇ᵀ(τ_load + τ_base + τ_friction), holds because θ̇ᵀ(½Ṁθ̇ + τ_coriolis) = 0 (a test checks
+//! θ̇ᵀ(τ_load + τ_base + τ_drive + τ_friction), holds because θ̇ᵀ(½Ṁθ̇ + τ_coriolis) = 0 (a test checks
 //! both at random states).
 //!
 //! For a free base ([`crate::free_base`]) T is the whole system's kinetic energy in the inertial
 //! frame, ½ q̇ᵀ M q̇, W_load the ender loads' work in that frame and W_base the work of the base's
-//! actuators (thrusters, force and torque disturbances, attitude control); the same balance
-//! holds (`tests/free_base_laws.rs`).
+//! actuators (thrusters, force and torque disturbances, attitude control), W_drive the joint
+//! drives' work θ̇ᵀτ_drive as for a prescribed base; the same balance holds
+//! (`tests/free_base_laws.rs`).
 
 use crate::data::Data;
 use crate::model::Model;
@@ -60,6 +62,9 @@ pub fn mechanical_energy(model: &Model, d: &Data) -> f64 {
     kinetic_energy_of(model, d) + spring_energy(model, d)
 }
 
+/// The number of works integrated alongside the motion: W_load, W_base, W_drive, D_friction.
+pub const WORKS: usize = 4;
+
 /// Every term of the energy balance at one instant (J).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EnergyBalance {
@@ -71,30 +76,40 @@ pub struct EnergyBalance {
     pub work_load: f64,
     /// W_base since t = 0.
     pub work_base: f64,
+    /// W_drive since t = 0.
+    pub work_drive: f64,
     /// D_friction since t = 0 (≥ 0).
     pub friction_dissipation: f64,
     /// ΔT_capture: the jumps of T_rel at the captures so far.
     pub capture: f64,
-    /// (T_rel + V) − (T_rel + V)(0) − W_load − W_base + D_friction − ΔT_capture: zero but for
-    /// the integration error.
+    /// (T_rel + V) − (T_rel + V)(0) − W_load − W_base − W_drive + D_friction − ΔT_capture: zero
+    /// but for the integration error.
     pub residual: f64,
 }
 
 impl EnergyBalance {
     /// The balance at the state of `d` (after [`crate::forward`]), with the integrated works
-    /// `[W_load, W_base, D_friction]`, the initial energy `e0` = (T_rel + V)(0) and the capture
-    /// jumps so far.
-    pub fn new(model: &Model, d: &Data, works: [f64; 3], e0: f64, capture: f64) -> EnergyBalance {
+    /// `[W_load, W_base, W_drive, D_friction]` ([`WORKS`] of them), the initial energy `e0` =
+    /// (T_rel + V)(0) and the capture jumps so far.
+    pub fn new(
+        model: &Model,
+        d: &Data,
+        works: [f64; WORKS],
+        e0: f64,
+        capture: f64,
+    ) -> EnergyBalance {
         let (kinetic, spring) = (kinetic_energy_of(model, d), spring_energy(model, d));
-        let [work_load, work_base, friction_dissipation] = works;
+        let [work_load, work_base, work_drive, friction_dissipation] = works;
         EnergyBalance {
             kinetic,
             spring,
             work_load,
             work_base,
+            work_drive,
             friction_dissipation,
             capture,
-            residual: kinetic + spring - e0 - work_load - work_base + friction_dissipation
+            residual: kinetic + spring - e0 - work_load - work_base - work_drive
+                + friction_dissipation
                 - capture,
         }
     }

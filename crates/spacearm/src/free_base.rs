@@ -132,6 +132,19 @@ pub fn forward(model: &Model, d: &mut Data) -> Result<(), SimError> {
     let Some(fb) = model.free_base.as_ref() else {
         return crate::dynamics::forward(model, d);
     };
+    // 1. the ender load and the thrusters at t (on or off by the piece's time)
+    crate::loads::ender_load(model, d);
+    let inside = d.piece_time.unwrap_or(d.t);
+    (d.base_force_w, d.base_moment) = crate::loads::pulse_sum(&fb.loads, d.t, inside);
+    forward_with_loads(model, d)
+}
+
+/// [`forward`] with the ender load already in `d.force_w`, `d.moment` and the thrusters' in
+/// `d.base_force_w`, `d.base_moment` (stages 2–7).
+pub fn forward_with_loads(model: &Model, d: &mut Data) -> Result<(), SimError> {
+    let Some(fb) = model.free_base.as_ref() else {
+        return crate::dynamics::forward_with_base(model, d);
+    };
     // 2. kinematics: the links from θ and θ₀, the base's centre from θ₀
     kinematics(model, d);
     d.free.com_w = fb.com_from_origin(d.base.angle);
@@ -258,13 +271,14 @@ pub fn base_forces(model: &Model, d: &mut Data) {
 pub fn acceleration(_model: &Model, d: &mut Data) -> Result<(), SimError> {
     let n = d.n;
     let dim = n + BASE_DOF;
-    // Q − h: base rows, then joint rows (τ_spring + τ_friction + τ_load − h)
+    // Q − h: base rows, then joint rows (τ_spring + τ_friction + τ_drive + τ_load − h)
     for b in 0..BASE_DOF {
         d.free.a[b] = d.free.load_base[b] + d.free.actuator[b] - d.free.bias[b];
     }
     for i in 0..n {
         d.free.a[BASE_DOF + i] =
-            d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] - d.free.bias[BASE_DOF + i];
+            d.tau_spring[i] + d.tau_friction[i] + d.tau_drive[i] + d.tau_load[i]
+                - d.free.bias[BASE_DOF + i];
     }
     if !linalg::cholesky(&d.free.mass_matrix, dim, &mut d.free.mass_chol) {
         return Err(SimError::NonFinite {
@@ -288,7 +302,7 @@ pub fn acceleration(_model: &Model, d: &mut Data) -> Result<(), SimError> {
 /// Stage 7: the arm rows split by source as for a prescribed base moving with the solved
 /// (a_O, α): `d.tau_coriolis` = −ID(θ, θ̇, 0; ω = α = a = 0) and
 /// `d.tau_base` = −h_arm − M_arm,base q̈_base − τ_coriolis, so that
-/// τ_spring + τ_friction + τ_load + τ_coriolis + τ_base = M(θ) θ̈ (`d.tau_total`).
+/// τ_spring + τ_friction + τ_drive + τ_load + τ_coriolis + τ_base = M(θ) θ̈ (`d.tau_total`).
 pub fn arm_terms(_model: &Model, d: &mut Data) {
     let n = d.n;
     let dim = n + BASE_DOF;
@@ -300,8 +314,12 @@ pub fn arm_terms(_model: &Model, d: &mut Data) {
             .map(|b| d.free.mass_matrix[row + b] * d.free.a[b])
             .sum();
         d.tau_base[i] = -d.free.bias[BASE_DOF + i] - coupling - d.tau_coriolis[i];
-        d.tau_total[i] =
-            d.tau_spring[i] + d.tau_friction[i] + d.tau_load[i] + d.tau_coriolis[i] + d.tau_base[i];
+        d.tau_total[i] = d.tau_spring[i]
+            + d.tau_friction[i]
+            + d.tau_drive[i]
+            + d.tau_load[i]
+            + d.tau_coriolis[i]
+            + d.tau_base[i];
     }
 }
 

@@ -5,7 +5,7 @@
 //! capture of a free-flying target — the system of Han, Zhang, Liu & Han (JVE 2013), rederived.
 //!
 //! ```text
-//! M(θ) θ̈ = τ_spring + τ_friction + τ_load + τ_coriolis + τ_base
+//! M(θ) θ̈ = τ_spring + τ_friction + τ_drive + τ_load + τ_coriolis + τ_base
 //! ```
 //!
 //! A scenario (a TOML file, `docs/scenario.md`) is read and validated into a [`Model`] (static
@@ -53,6 +53,8 @@
 //! | [`scenario`] | the file format's types ([`scenario::Scenario`]), [`scenario::parse`] |
 //! | [`key_path`] | setting one value of a resolved scenario by its key path (sweeps) |
 //! | [`disturbance`] | random base disturbances: the synthesis, its limits |
+//! | [`drive`] | joint drives: the saturated PD on a constant or quintic reference, torque tables |
+//! | [`tables`] | measured inputs: CSV tables, the linear table and SciPy's not-a-knot spline |
 //! | [`modes`], [`linearize`], [`describing`] | modal analysis, the linear model about rest, describing functions of friction |
 //! | [`dop853`] | spacearm's DOP853 integrator, usable on its own ([`state::StateVec`] states) |
 //!
@@ -78,6 +80,7 @@ mod data;
 pub mod describing;
 pub mod disturbance;
 pub mod dop853;
+pub mod drive;
 pub mod dynamics;
 pub mod energy;
 mod error;
@@ -97,21 +100,23 @@ pub mod scenario;
 mod simulate;
 mod spring;
 pub mod state;
+pub mod tables;
 mod validation;
 
-pub use base::{BaseMotion, BaseRotation, BaseState};
+pub use base::{BaseMotion, BaseRotation, BaseState, MotionTable};
 pub use data::Data;
 pub use disturbance::{Channel, Disturbance, DisturbanceSample, Spectrum, SpectrumKind};
+pub use drive::{Drive, Reference};
 pub use dynamics::forward;
 pub use error::{ModelError, ModelErrorKind, SimError};
 pub use free_base::{Attitude, FreeBase};
 pub use friction::{Coefficient, Friction, FrictionLaw};
-pub use loads::LoadPulse;
+pub use loads::{Load, LoadPulse, LoadTable, PulseShape};
 pub use model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
 pub use momentum::Momentum;
 pub use scenario::{ModelBuilder, ScenarioError, load, load_bytes, load_str};
 pub use simulate::{
-    CaptureRecord, Output, SimOptions, Simulation, SolverStats, Trajectory, simulate, simulate_at,
-    simulate_with, simulate_with_progress,
+    CaptureRecord, EVENT_RESOLUTION, Output, SimOptions, Simulation, SolverStats, Trajectory,
+    event_times, simulate, simulate_at, simulate_with, simulate_with_progress,
 };
 pub use validation::{MAX_LINKS, MAX_OUTPUT_BYTES, MAX_SAMPLES};

@@ -7,9 +7,10 @@
 //! parameter. State and intermediate results live in [`crate::Data`].
 
 use crate::base::BaseMotion;
+use crate::drive::Drive;
 use crate::free_base::FreeBase;
 use crate::friction::Friction;
-use crate::loads::LoadPulse;
+use crate::loads::Load;
 
 /// One rigid link of the planar chain.
 ///
@@ -38,7 +39,7 @@ impl Link {
 }
 
 /// One flexible, frictional revolute joint; joint i drives link i.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
     /// k_i (N·m/rad), ≥ 0.
     pub stiffness: f64,
@@ -46,6 +47,8 @@ pub struct Joint {
     pub rest_angle: f64,
     /// Friction law of the joint.
     pub friction: Friction,
+    /// A torque source at the joint (`[joint.drive]`), if any.
+    pub drive: Option<Drive>,
 }
 
 impl Joint {
@@ -54,6 +57,7 @@ impl Joint {
         stiffness: 250.0,
         rest_angle: 0.0,
         friction: Friction::PAPER,
+        drive: None,
     };
 }
 
@@ -169,7 +173,8 @@ impl Default for Analysis {
 /// let m = spacearm::load_str("duration = 1.0\noutput_rate = 100.0\n", "case.toml")?;
 /// assert_eq!((m.name.as_str(), m.n(), m.sample_count()), ("case", 2, 101));
 /// assert_eq!(m.links[0], spacearm::Link::PAPER);
-/// let stiffer = m.to_builder().arm(&m.links, &[spacearm::Joint { stiffness: 500.0, ..spacearm::Joint::PAPER }; 2]).build()?;
+/// let joint = spacearm::Joint { stiffness: 500.0, ..spacearm::Joint::PAPER };
+/// let stiffer = m.to_builder().arm(&m.links, &[joint.clone(), joint]).build()?;
 /// assert_eq!(stiffer.joints[1].stiffness, 500.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -186,8 +191,8 @@ pub struct Model {
     pub base: BaseMotion,
     /// The free-floating base (`[base] free = true`); `None`: the base motion is prescribed.
     pub free_base: Option<FreeBase>,
-    /// Ender load pulses.
-    pub loads: Vec<LoadPulse>,
+    /// Ender loads: pulses and tables.
+    pub loads: Vec<Load>,
     /// Captures, sorted by time.
     pub captures: Vec<Capture>,
     /// θ(0) (rad).

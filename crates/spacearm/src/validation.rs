@@ -5,17 +5,19 @@
 use crate::base::BaseMotion;
 use crate::capture::attach;
 use crate::checks::{
-    finite, finite_pair, in_interval, non_negative, per_link, positive, positive_count,
+    finite, finite_pair, in_interval, increasing, non_negative, per_link, positive, positive_count,
 };
 use crate::columns::Selection;
 use crate::data::Data;
 use crate::disturbance::Channel;
+use crate::drive::{Drive, Reference};
 use crate::dynamics::{kinematics, mass_matrix};
 use crate::error::ModelError;
 use crate::friction::Friction;
 use crate::linalg;
-use crate::loads::LoadPulse;
+use crate::loads::{Load, LoadPulse};
 use crate::model::{Capture, Joint, Link, Model};
+use crate::tables::LinearTable;
 
 /// Largest number of output samples a scenario may ask for (about 1 GB of output per 12 columns).
 pub const MAX_SAMPLES: usize = 10_000_000;
@@ -50,7 +52,7 @@ impl Model {
         let n = self.n();
         per_link("initial.angles", &self.initial_angles, n)?;
         per_link("initial.rates", &self.initial_rates, n)?;
-        validate_base(&self.base)?;
+        validate_base(&self.base, self.duration)?;
         self.validate_free_base()?;
         self.validate_loads()?;
         self.validate_captures()?;
@@ -75,7 +77,8 @@ impl Model {
     /// The full output fits in [`MAX_OUTPUT_BYTES`]: samples × (columns + integrated state) × 8.
     fn validate_output_memory(&self) -> Result<(), ModelError> {
         let samples = self.sample_count() as u64;
-        let values = (Selection::all(self.n()).len() + 2 * self.n() + 3) as u64;
+        let values =
+            (Selection::all(self.n()).len() + 2 * self.dof() + crate::energy::WORKS) as u64;
         let bytes = samples.saturating_mul(values).saturating_mul(8);
         if bytes <= MAX_OUTPUT_BYTES {
             return Ok(());
@@ -140,14 +143,24 @@ impl Model {
         Ok(())
     }
 
-    /// Pulses start inside [0, T] (they may end after it).
+    /// Pulses start inside [0, T] (they may end after it); tables have finite values at
+    /// strictly increasing times.
     fn validate_loads(&self) -> Result<(), ModelError> {
-        validate_pulses("load", &self.loads, self.duration)
+        for (i, l) in self.loads.iter().enumerate() {
+            match l {
+                Load::Pulse(p) => validate_pulse(&format!("load[{i}]"), p, self.duration)?,
+                Load::Table(t) => {
+                    validate_table(&format!("load[{i}].table"), &t.table, &["fx", "fy", "mz"])?;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// A free base: m_B > 0, I_B > 0, finite mount and rate, k_p, k_d ≥ 0, its thrusters as the
-    /// ender pulses, no prescribed acceleration or rotation; the disturbance channels of the
-    /// base's kind (force and torque for a free base, motion for a prescribed one).
+    /// ender pulses, no prescribed acceleration, rotation or measured motion; the disturbance
+    /// channels of the base's kind (force and torque for a free base, motion for a prescribed
+    /// one).
     fn validate_free_base(&self) -> Result<(), ModelError> {
         let free = self.free_base.is_some();
         for (i, d) in self.base.disturbances.iter().enumerate() {
@@ -171,10 +184,13 @@ impl Model {
             non_negative("base.attitude.kd", a.kd)?;
             finite("base.attitude.target", a.target)?;
         }
-        validate_pulses("base.load", &fb.loads, self.duration)?;
+        for (i, p) in fb.loads.iter().enumerate() {
+            validate_pulse(&format!("base.load[{i}]"), p, self.duration)?;
+        }
         let prescribed = [
             ("base.acceleration", self.base.acceleration != [0.0, 0.0]),
             ("base.rotation", self.base.rotation.is_some()),
+            ("base.motion", self.base.motion.is_some()),
         ];
         if let Some((key, _)) = prescribed.iter().find(|(_, given)| *given) {
             return Err(ModelError::invalid(
@@ -299,11 +315,103 @@ fn validate_link(key: &str, l: &Link) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// k ≥ 0, θ_rest finite, and the friction law's coefficients.
+/// k ≥ 0, θ_rest finite, the friction law's coefficients and the drive's.
 fn validate_joint(key: &str, j: &Joint) -> Result<(), ModelError> {
     non_negative(&format!("{key}.stiffness"), j.stiffness)?;
     finite(&format!("{key}.rest_angle"), j.rest_angle)?;
-    validate_friction(&format!("{key}.friction"), &j.friction)
+    validate_friction(&format!("{key}.friction"), &j.friction)?;
+    if let Some(d) = &j.drive {
+        validate_drive(&format!("{key}.drive"), d)?;
+    }
+    Ok(())
+}
+
+/// k_p, k_d ≥ 0, τ_max > 0, a finite reference (a profile with a duration > 0); a table's
+/// times strictly increasing, one finite torque each.
+fn validate_drive(key: &str, d: &Drive) -> Result<(), ModelError> {
+    let k = |f: &str| format!("{key}.{f}");
+    match d {
+        Drive::Pd {
+            kp,
+            kd,
+            max_torque,
+            reference,
+        } => {
+            non_negative(&k("kp"), *kp)?;
+            non_negative(&k("kd"), *kd)?;
+            if let Some(m) = max_torque {
+                positive(&k("max_torque"), *m)?;
+            }
+            match *reference {
+                Reference::Target(x) => {
+                    finite(&k("target"), x)?;
+                }
+                Reference::Profile {
+                    from,
+                    to,
+                    start,
+                    duration,
+                    ..
+                } => {
+                    finite(&k("profile.from"), from)?;
+                    finite(&k("profile.to"), to)?;
+                    non_negative(&k("profile.start"), start)?;
+                    positive(&k("profile.duration"), duration)?;
+                }
+            }
+        }
+        Drive::Table(t) => {
+            if t.times.len() < 2 {
+                return Err(ModelError::invalid(
+                    k("times"),
+                    format!("{} times; a torque table needs at least 2", t.times.len()),
+                ));
+            }
+            increasing(&k("times"), &t.times)?;
+            if t.channels[0].len() != t.times.len() {
+                return Err(ModelError::invalid(
+                    k("torques"),
+                    format!(
+                        "{} torques for {} times; expected one per time",
+                        t.channels[0].len(),
+                        t.times.len()
+                    ),
+                ));
+            }
+            for (i, &x) in t.channels[0].iter().enumerate() {
+                finite(&format!("{}[{i}]", k("torques")), x)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A table written out (`key` = `load[0].table`): ≥ 2 strictly increasing finite times `t`,
+/// and for each of `names` (its channels, in order) one finite value per time.
+fn validate_table(key: &str, t: &LinearTable, names: &[&str]) -> Result<(), ModelError> {
+    if t.times.len() < 2 {
+        return Err(ModelError::invalid(
+            format!("{key}.t"),
+            format!("{} times; the table needs at least 2", t.times.len()),
+        ));
+    }
+    increasing(&format!("{key}.t"), &t.times)?;
+    for (name, c) in names.iter().zip(&t.channels) {
+        if c.len() != t.times.len() {
+            return Err(ModelError::invalid(
+                format!("{key}.{name}"),
+                format!(
+                    "{} values for {} times; expected one per time",
+                    c.len(),
+                    t.times.len()
+                ),
+            ));
+        }
+        for (i, &x) in c.iter().enumerate() {
+            finite(&format!("{key}.{name}[{i}]"), x)?;
+        }
+    }
+    Ok(())
 }
 
 /// Each coefficient ≥ 0 (> 0 where the law says so); a Stribeck curve's static level at least
@@ -334,9 +442,11 @@ fn validate_friction(key: &str, f: &Friction) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// Finite velocity and acceleration, a rotation with a frequency > 0 (disturbances are checked
-/// when they are drawn, by [`crate::Disturbance::new`]).
-fn validate_base(b: &BaseMotion) -> Result<(), ModelError> {
+/// Finite velocity and acceleration, a rotation with a frequency > 0, a measured motion with
+/// finite samples at increasing times over the whole run [0, `duration`] and nothing of the
+/// deterministic motion beside it (disturbances are checked when they are drawn, by
+/// [`crate::Disturbance::new`]).
+fn validate_base(b: &BaseMotion, duration: f64) -> Result<(), ModelError> {
     finite_pair("base.velocity", b.velocity)?;
     finite_pair("base.acceleration", b.acceleration)?;
     if let Some(r) = &b.rotation {
@@ -344,19 +454,61 @@ fn validate_base(b: &BaseMotion) -> Result<(), ModelError> {
         positive("base.rotation.frequency", r.frequency)?;
         finite("base.rotation.phase", r.phase)?;
     }
+    if let Some(m) = &b.motion {
+        let key = "base.motion.table";
+        if b.rotation.is_some() || b.velocity != [0.0; 2] || b.acceleration != [0.0; 2] {
+            return Err(ModelError::invalid(
+                "base.motion",
+                "a measured base motion excludes base.velocity, base.acceleration and [base.rotation]",
+            ));
+        }
+        if m.times.len() < crate::base::MotionTable::MIN_ROWS {
+            return Err(ModelError::invalid(
+                format!("{key}.t"),
+                format!(
+                    "{} times; a motion table needs at least {}",
+                    m.times.len(),
+                    crate::base::MotionTable::MIN_ROWS
+                ),
+            ));
+        }
+        increasing(&format!("{key}.t"), &m.times)?;
+        for (name, c) in [("x", &m.x), ("y", &m.y), ("angle", &m.angle)] {
+            if c.len() != m.times.len() {
+                return Err(ModelError::invalid(
+                    format!("{key}.{name}"),
+                    format!(
+                        "{} values for {} times; expected one per time",
+                        c.len(),
+                        m.times.len()
+                    ),
+                ));
+            }
+            for (i, &x) in c.iter().enumerate() {
+                finite(&format!("{key}.{name}[{i}]"), x)?;
+            }
+        }
+        let (t0, t1) = m.span();
+        if t0 > 0.0 || t1 < duration {
+            return Err(ModelError::invalid(
+                format!("{key}.t"),
+                format!(
+                    "the table's times cover [{t0}, {t1}] s but the run is [0, {duration}] s: the run must lie inside the table (shorten `duration` or extend the table)"
+                ),
+            ));
+        }
+    }
     Ok(())
 }
 
-/// Pulses (`[[load]]` or `[[base.load]]`, key prefix `prefix`) that start inside [0, T] (they
-/// may end after it), with a duration > 0 and finite force and moment.
-fn validate_pulses(prefix: &str, pulses: &[LoadPulse], duration: f64) -> Result<(), ModelError> {
-    for (i, l) in pulses.iter().enumerate() {
-        let k = |f: &str| format!("{prefix}[{i}].{f}");
-        in_interval(&k("start"), l.start, duration)?;
-        positive(&k("duration"), l.duration)?;
-        finite_pair(&k("force"), l.force)?;
-        finite(&k("moment"), l.moment)?;
-    }
+/// A pulse (`[[load]]` or `[[base.load]]` at `key`) that starts inside [0, T] (it may end after
+/// it), with a duration > 0 and finite force and moment.
+fn validate_pulse(key: &str, l: &LoadPulse, duration: f64) -> Result<(), ModelError> {
+    let k = |f: &str| format!("{key}.{f}");
+    in_interval(&k("start"), l.start, duration)?;
+    positive(&k("duration"), l.duration)?;
+    finite_pair(&k("force"), l.force)?;
+    finite(&k("moment"), l.moment)?;
     Ok(())
 }
 

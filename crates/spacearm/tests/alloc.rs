@@ -13,7 +13,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use spacearm::{LoadPulse, Model, Output, SimOptions, simulate_with};
+use spacearm::{LoadPulse, Model, Output, PulseShape, SimOptions, simulate_with};
 
 struct Counting;
 
@@ -66,6 +66,7 @@ fn allocations_do_not_grow_with_steps_or_samples() {
                 duration: 0.2,
                 force: [0.0, 100.0],
                 moment: 0.0,
+                shape: PulseShape::Rectangle,
             })
             .build()
             .unwrap()

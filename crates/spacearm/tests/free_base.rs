@@ -68,6 +68,7 @@ fn model_of(s: &Value) -> Model {
                 coulomb_sharpness: w1[i],
                 stribeck_sharpness: w2[i],
             },
+            drive: None,
         })
         .collect();
     let b = &s["base"];
@@ -116,7 +117,7 @@ fn evaluated(model: &Model, s: &Value) -> Data {
     d.moment = f(&s["moment"]);
     d.base_force_w = [base_force[0], base_force[1]];
     d.base_moment = f(&s["base_moment"]);
-    free_base::forward(model, &mut d).unwrap();
+    free_base::forward_with_loads(model, &mut d).unwrap();
     d
 }
 

@@ -425,7 +425,7 @@ fn the_arm_rows_are_the_prescribed_base_equations() {
     d.moment = 0.8;
     d.base_force_w = [5.0, 2.0];
     d.base_moment = 0.3;
-    free_base::forward(&model, &mut d).unwrap();
+    free_base::forward_with_loads(&model, &mut d).unwrap();
     let mut prescribed = model.clone();
     prescribed.free_base = None;
     for general in [false, true] {

@@ -39,7 +39,7 @@ fn accel(
     d.base_moment = base[2];
     d.force_w = [load[0], load[1]];
     d.moment = load[2];
-    free_base::forward(model, &mut d).unwrap();
+    free_base::forward_with_loads(model, &mut d).unwrap();
     d.free.a.clone()
 }
 

@@ -166,7 +166,7 @@ fn dense_output_of_the_peer_problem_matches_a_tighter_run() {
         ..Joint::PAPER
     };
     let m = Model::builder(6.0, 1000.0)
-        .arm(&[spacearm::Link::PAPER; 2], &[viscous; 2])
+        .arm(&[spacearm::Link::PAPER; 2], &[viscous.clone(), viscous])
         .initial_rates(&[2.0, 2.0]);
     let run = |rtol: f64| {
         let m = m.clone().tolerances(rtol, rtol * 1e-3).build().unwrap();

@@ -5,7 +5,7 @@ use proptest::prelude::*;
 use spacearm::dynamics::{forward_with_base, rnea};
 use spacearm::{
     BaseMotion, BaseRotation, BaseState, Capture, Data, Friction, Joint, Link, LoadPulse, Method,
-    Model, dynamics, scenario, simulate,
+    Model, PulseShape, dynamics, scenario, simulate,
 };
 
 /// A small deterministic generator (xorshift64*), so the tests need no RNG crate.
@@ -166,18 +166,21 @@ fn everything(method: Method) -> spacearm::ModelBuilder {
                 phase: 0.3,
             }),
             disturbances: vec![],
+            motion: None,
         })
         .load(LoadPulse {
             start: 0.0,
             duration: 0.2,
             force: [0.0, 100.0],
             moment: 0.0,
+            shape: PulseShape::Rectangle,
         })
         .load(LoadPulse {
             start: 0.55,
             duration: 0.3,
             force: [-20.0, 10.0],
             moment: 1.5,
+            shape: PulseShape::Rectangle,
         })
         .capture(Capture {
             time: 0.2,
@@ -251,7 +254,7 @@ fn energy_is_conserved_without_friction_or_forcing() {
         ..Joint::PAPER
     };
     let m = Model::builder(3.0, 1000.0)
-        .arm(&[Link::PAPER; 2], &[frictionless; 2])
+        .arm(&[Link::PAPER; 2], &[frictionless.clone(), frictionless])
         .initial_rates(&[2.0, 2.0])
         .tolerances(1e-12, 1e-14)
         .build()
@@ -364,6 +367,7 @@ fn pieces_restart_exactly_at_events() {
         duration: 0.2,
         force: [0.0, 100.0],
         moment: 0.0,
+        shape: PulseShape::Rectangle,
     });
     let a = simulate(&whole.build().unwrap()).unwrap();
     let b = simulate(&whole.clone().duration(0.2).build().unwrap()).unwrap();
@@ -448,6 +452,7 @@ fn adaptive_methods_meet_their_tolerance() {
             duration: 0.2,
             force: [0.0, 100.0],
             moment: 0.0,
+            shape: PulseShape::Rectangle,
         });
     let reference = m.clone().tolerances(1e-13, 1e-15).build().unwrap();
     let yref = simulate(&reference)
@@ -717,6 +722,7 @@ fn power_balance_holds_at_random_states() {
                     stiffness: r.range(10.0, 500.0),
                     rest_angle: r.range(-0.5, 0.5),
                     friction: Friction::PAPER,
+                    drive: None,
                 })
                 .collect();
             let model = Model::builder(1.0, 100.0)

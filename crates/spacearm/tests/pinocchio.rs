@@ -52,6 +52,7 @@ fn model_of(s: &Value) -> Model {
                 coulomb_sharpness: w1[i],
                 stribeck_sharpness: w2[i],
             },
+            drive: None,
         })
         .collect::<Vec<_>>();
     Model::builder(1.0, 1000.0)

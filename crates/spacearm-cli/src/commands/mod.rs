@@ -21,10 +21,20 @@ pub use crate::progress::note;
 
 /// Read and validate a scenario file; every error is bad input (exit code 2). A scenario error
 /// is reported exactly as the core formats it: `file:line:column: key: message`.
-/// The file is read with the limits of [`crate::input::read_text`].
+/// The file, and every table file it names (relative to it), is read with the limits of
+/// [`crate::input::read_text`].
 pub fn load_scenario(path: &Path) -> CliResult<Model> {
     let text = crate::input::read_text(path, "scenario file")?;
-    spacearm::scenario::load_str(&text, &path.to_string_lossy()).map_err(CliError::bad_input)
+    let file = path.to_string_lossy();
+    spacearm::scenario::load_str_with(&text, &file, &mut |name| {
+        let table = spacearm::scenario::table_path(&file, name);
+        let text = crate::input::read_text(&table, "table file").map_err(|e| e.to_string())?;
+        Ok(spacearm::scenario::TableFile {
+            path: table.to_string_lossy().into_owned(),
+            text,
+        })
+    })
+    .map_err(CliError::bad_input)
 }
 
 /// A runner's stop as the command's error: a failure of item `index` gets `what(index)` as

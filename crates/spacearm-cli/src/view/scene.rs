@@ -375,7 +375,7 @@ fn load_at_samples(model: &Model, traj: &Trajectory, t: &[f64]) -> [Vec<f64>; 3]
     }
     let mut out = [Vec::new(), Vec::new(), Vec::new()];
     for &tk in t {
-        let (f, m) = spacearm::LoadPulse::total(&model.loads, tk);
+        let (f, m) = spacearm::Load::total(&model.loads, tk);
         out[0].push(f[0]);
         out[1].push(f[1]);
         out[2].push(m);

@@ -3,15 +3,17 @@
 //! of the wrong size, tables that must come together). The numbers themselves are checked once,
 //! by [`Model::validate`], which [`Model::new`] calls last.
 
-use crate::base::{BaseMotion, BaseRotation};
+use crate::base::{BaseMotion, BaseRotation, MotionTable};
 use crate::checks::{positive, quoted};
 use crate::error::ModelError;
 use crate::free_base::{Attitude, FreeBase};
 use crate::friction::Friction;
-use crate::loads::LoadPulse;
+use crate::loads::{Load, LoadPulse, LoadTable, PulseShape};
 use crate::model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
+use crate::tables::LinearTable;
 
 use super::disturbance::disturbance;
+use super::drive::drive;
 use super::friction::friction;
 use super::spec::{BaseSpec, CaptureSpec, LoadSpec, Scenario};
 
@@ -30,7 +32,7 @@ impl Model {
             joints,
             base: base(spec, duration)?,
             free_base: free_base(spec)?,
-            loads: pulses("load", &spec.loads)?,
+            loads: loads(spec)?,
             captures: captures(spec)?,
             initial_angles: init.angles.unwrap_or_else(|| vec![0.0; n]),
             initial_rates: init.rates.unwrap_or_else(|| vec![0.0; n]),
@@ -87,6 +89,10 @@ fn links_and_joints(spec: &Scenario) -> Result<(Vec<Link>, Vec<Joint>), ModelErr
                 None => Friction::None,
                 Some(f) => friction(&format!("joint[{i}].friction"), f)?,
             },
+            drive: match &j.drive {
+                None => None,
+                Some(d) => Some(drive(&format!("joint[{i}].drive"), d)?),
+            },
         })
     });
     Ok((links.collect(), joints.collect::<Result<_, ModelError>>()?))
@@ -117,11 +123,47 @@ fn solver(spec: &Scenario, duration: f64) -> Result<Solver, ModelError> {
     })
 }
 
-/// `[base]`, `[base.rotation]` and the `[[base.disturbance]]` tables (realizations drawn here).
+/// `[base]`, `[base.rotation]`, `[base.motion]` and the `[[base.disturbance]]` tables
+/// (realizations drawn here).
 fn base(spec: &Scenario, duration: f64) -> Result<BaseMotion, ModelError> {
     let b = spec.base.clone().unwrap_or_default();
     let free = b.free.unwrap_or(false);
     check_base_keys(&b, free)?;
+    let motion = match &b.motion {
+        None => None,
+        Some(m) => {
+            // a measured motion replaces the deterministic one
+            for (name, given) in [
+                ("velocity", b.velocity.is_some()),
+                ("acceleration", b.acceleration.is_some()),
+                ("rotation", b.rotation.is_some()),
+            ] {
+                if given {
+                    return Err(ModelError::invalid(
+                        format!("base.{name}"),
+                        "exclusive with [base.motion]: a measured motion gives the base's velocity, acceleration and rotation",
+                    ));
+                }
+            }
+            let Some(t) = &m.table else {
+                return Err(unread_file("base.motion", m.file.as_deref()));
+            };
+            if m.file.is_some() {
+                return Err(ModelError::invalid(
+                    "base.motion.file",
+                    "exclusive with [base.motion.table]: give the table in a file or written out, not both",
+                ));
+            }
+            let cols = [("x", &t.x), ("y", &t.y), ("angle", &t.angle)];
+            table_columns("base.motion.table", &t.t, &cols, MotionTable::MIN_ROWS)?;
+            Some(MotionTable::new(
+                t.t.clone(),
+                t.x.clone(),
+                t.y.clone(),
+                t.angle.clone(),
+            ))
+        }
+    };
     Ok(BaseMotion {
         velocity: pair("base.velocity", &b.velocity)?,
         acceleration: pair("base.acceleration", &b.acceleration)?,
@@ -136,6 +178,7 @@ fn base(spec: &Scenario, duration: f64) -> Result<BaseMotion, ModelError> {
             .enumerate()
             .map(|(i, d)| disturbance(&format!("base.disturbance[{i}]"), d, duration, free))
             .collect::<Result<_, _>>()?,
+        motion,
     })
 }
 
@@ -154,6 +197,7 @@ fn check_base_keys(b: &BaseSpec, free: bool) -> Result<(), ModelError> {
     let only_prescribed = [
         ("acceleration", b.acceleration.is_some()),
         ("rotation", b.rotation.is_some()),
+        ("motion", b.motion.is_some()),
     ];
     if !free {
         if let Some((key, _)) = only_free.iter().find(|(_, given)| *given) {
@@ -163,10 +207,10 @@ fn check_base_keys(b: &BaseSpec, free: bool) -> Result<(), ModelError> {
             ));
         }
     } else if let Some((key, _)) = only_prescribed.iter().find(|(_, given)| *given) {
-        let how = if *key == "acceleration" {
-            "push it with [[base.load]] forces (thrusters)"
-        } else {
-            "turn it with `rate`, [base.attitude] or [[base.load]] moments"
+        let how = match *key {
+            "acceleration" => "push it with [[base.load]] forces (thrusters)",
+            "rotation" => "turn it with `rate`, [base.attitude] or [[base.load]] moments",
+            _ => "a measured base motion prescribes the base: leave out `free = true` to replay it",
         };
         return Err(ModelError::invalid(
             format!("base.{key}"),
@@ -174,6 +218,53 @@ fn check_base_keys(b: &BaseSpec, free: bool) -> Result<(), ModelError> {
                 "does not apply to a free-floating base (`free = true`): its motion follows from the forces on it; {how}"
             ),
         ));
+    }
+    Ok(())
+}
+
+/// The error for a table whose file the reader did not read (a scenario given as text, not as
+/// a file: [`crate::scenario::load_str`] reads no file).
+fn unread_file(key: &str, file: Option<&str>) -> ModelError {
+    match file {
+        Some(f) => ModelError::invalid(
+            format!("{key}.file"),
+            format!(
+                "the table file \"{f}\" was not read: load the scenario from its file (spacearm run FILE, spacearm.load(path)) so that files are found relative to it"
+            ),
+        ),
+        None => ModelError::invalid(
+            format!("{key}.file"),
+            format!("missing: [{key}] needs a `file` (or a [{key}.table] written out)"),
+        ),
+    }
+}
+
+/// The columns of a table written out: times strictly increasing and finite, at least
+/// `min_rows` of them, every other column as long (values are checked by `Model::validate`).
+fn table_columns(
+    key: &str,
+    t: &[f64],
+    columns: &[(&str, &Vec<f64>)],
+    min_rows: usize,
+) -> Result<(), ModelError> {
+    if t.len() < min_rows {
+        return Err(ModelError::invalid(
+            format!("{key}.t"),
+            format!("{} times; the table needs at least {min_rows}", t.len()),
+        ));
+    }
+    crate::checks::increasing(&format!("{key}.t"), t)?;
+    for (name, c) in columns {
+        if c.len() != t.len() {
+            return Err(ModelError::invalid(
+                format!("{key}.{name}"),
+                format!(
+                    "{} values for {} times; expected one per time",
+                    c.len(),
+                    t.len()
+                ),
+            ));
+        }
     }
     Ok(())
 }
@@ -203,24 +294,105 @@ fn free_base(spec: &Scenario) -> Result<Option<FreeBase>, ModelError> {
             kd: a.kd,
             target: a.target.unwrap_or(0.0),
         }),
-        loads: pulses("base.load", &b.loads)?,
+        loads: base_pulses(&b.loads)?,
     }))
 }
 
-/// The pulse tables `[[load]]` or `[[base.load]]` (`prefix`: `load`, `base.load`).
-fn pulses(prefix: &str, specs: &[LoadSpec]) -> Result<Vec<LoadPulse>, ModelError> {
+/// The `[[base.load]]` tables: pulses (rectangle or half-sine) on the base's centre of mass.
+fn base_pulses(specs: &[LoadSpec]) -> Result<Vec<LoadPulse>, ModelError> {
     specs
         .iter()
         .enumerate()
         .map(|(i, l)| {
-            Ok(LoadPulse {
-                start: l.start,
-                duration: l.duration,
-                force: pair(&format!("{prefix}[{i}].force"), &l.force)?,
-                moment: l.moment.unwrap_or(0.0),
-            })
+            let key = format!("base.load[{i}]");
+            if l.file.is_some() || l.table.is_some() {
+                return Err(ModelError::invalid(
+                    format!("{key}.file"),
+                    "a base load is a pulse (`start`, `duration`, `force`, `moment`, `shape`); load tables act on the ender ([[load]])",
+                ));
+            }
+            pulse(&key, l)
         })
         .collect()
+}
+
+/// The `[[load]]` tables.
+fn loads(spec: &Scenario) -> Result<Vec<Load>, ModelError> {
+    spec.loads
+        .iter()
+        .enumerate()
+        .map(|(i, l)| load(&format!("load[{i}]"), l))
+        .collect()
+}
+
+/// One `[[load]]`: a pulse, or a table (read from its file, or written out).
+fn load(key: &str, l: &LoadSpec) -> Result<Load, ModelError> {
+    if l.file.is_some() || l.table.is_some() {
+        // a table: none of a pulse's keys
+        for (name, given) in [
+            ("start", l.start.is_some()),
+            ("duration", l.duration.is_some()),
+            ("force", l.force.is_some()),
+            ("moment", l.moment.is_some()),
+            ("shape", l.shape.is_some()),
+        ] {
+            if given {
+                return Err(ModelError::invalid(
+                    format!("{key}.{name}"),
+                    "exclusive with `file`: a load table gives its own times, forces and moments",
+                ));
+            }
+        }
+        let Some(t) = &l.table else {
+            return Err(unread_file(key, l.file.as_deref()));
+        };
+        if l.file.is_some() {
+            return Err(ModelError::invalid(
+                format!("{key}.file"),
+                "exclusive with [load.table]: give the table in a file or written out, not both",
+            ));
+        }
+        let cols = [("fx", &t.fx), ("fy", &t.fy), ("mz", &t.mz)];
+        table_columns(&format!("{key}.table"), &t.t, &cols, 2)?;
+        return Ok(Load::Table(LoadTable {
+            table: LinearTable {
+                times: t.t.clone(),
+                channels: vec![t.fx.clone(), t.fy.clone(), t.mz.clone()],
+            },
+        }));
+    }
+    Ok(Load::Pulse(pulse(key, l)?))
+}
+
+/// A pulse table (`[[load]]` without `file`, or `[[base.load]]`); `key` is its path.
+fn pulse(key: &str, l: &LoadSpec) -> Result<LoadPulse, ModelError> {
+    let required = |name: &str, v: Option<f64>| {
+        v.ok_or_else(|| {
+            ModelError::invalid(
+                format!("{key}.{name}"),
+                "missing: a load pulse needs `start` and `duration` (or give a table `file`)",
+            )
+        })
+    };
+    let shape = match l.shape.as_deref() {
+        None => PulseShape::Rectangle,
+        Some(name) => PulseShape::from_name(name).ok_or_else(|| {
+            ModelError::invalid(
+                format!("{key}.shape"),
+                format!(
+                    "unknown pulse shape \"{name}\"; expected one of {}",
+                    quoted(PulseShape::ALL.map(PulseShape::name))
+                ),
+            )
+        })?,
+    };
+    Ok(LoadPulse {
+        start: required("start", l.start)?,
+        duration: required("duration", l.duration)?,
+        force: pair(&format!("{key}.force"), &l.force)?,
+        moment: l.moment.unwrap_or(0.0),
+        shape,
+    })
 }
 
 /// The `[[capture]]` tables, sorted by time.

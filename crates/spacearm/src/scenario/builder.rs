@@ -4,7 +4,7 @@
 use crate::base::{BaseMotion, BaseRotation};
 use crate::error::ModelError;
 use crate::free_base::FreeBase;
-use crate::loads::LoadPulse;
+use crate::loads::Load;
 use crate::model::{Capture, Joint, Link, Method, Model};
 
 use super::resolve::{base_spec, capture_spec, joint_spec, link_spec, load_spec};
@@ -15,11 +15,17 @@ use super::spec::{AnalysisSpec, BaseSpec, InitialSpec, Scenario, SolverSpec};
 /// validates it as [`Model::new`] does.
 ///
 /// ```
-/// use spacearm::{LoadPulse, Method, Model};
+/// use spacearm::{LoadPulse, Method, Model, PulseShape};
 ///
 /// let model = Model::builder(2.0, 500.0)
 ///     .initial_rates(&[1.0, -0.5])
-///     .load(LoadPulse { start: 0.0, duration: 0.2, force: [0.0, 100.0], moment: 0.0 })
+///     .load(LoadPulse {
+///         start: 0.0,
+///         duration: 0.2,
+///         force: [0.0, 100.0],
+///         moment: 0.0,
+///         shape: PulseShape::Rectangle,
+///     })
 ///     .method(Method::Dop853)
 ///     .tolerances(1e-10, 1e-13)
 ///     .build()?;
@@ -134,9 +140,9 @@ impl ModelBuilder {
         self
     }
 
-    /// One more ender load pulse.
-    pub fn load(mut self, pulse: LoadPulse) -> Self {
-        self.spec.loads.push(load_spec(&pulse));
+    /// One more ender load: a [`crate::LoadPulse`] or a [`crate::LoadTable`].
+    pub fn load(mut self, load: impl Into<Load>) -> Self {
+        self.spec.loads.push(load_spec(&load.into()));
         self
     }
 

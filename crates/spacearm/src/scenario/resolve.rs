@@ -4,14 +4,16 @@
 
 use crate::base::BaseMotion;
 use crate::disturbance::{Disturbance, Spectrum};
+use crate::drive::{Drive, Reference};
 use crate::free_base::FreeBase;
 use crate::friction::Friction;
-use crate::loads::LoadPulse;
+use crate::loads::{Load, LoadPulse};
 use crate::model::{Analysis, Capture, Joint, Link, Model, Solver};
 
 use super::spec::{
-    AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, FrictionSpec, InitialSpec,
-    JointSpec, LinkSpec, LoadSpec, RotationSpec, Scenario, SolverSpec,
+    AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, DriveSpec, FrictionSpec,
+    InitialSpec, JointSpec, LinkSpec, LoadSpec, LoadTableSpec, MotionSpec, MotionTableSpec,
+    ProfileSpec, RotationSpec, Scenario, SolverSpec,
 };
 
 impl Model {
@@ -53,29 +55,40 @@ fn solver_spec(s: &Solver) -> SolverSpec {
     }
 }
 
-/// `[base]` with its rotation and disturbances; for a free base its body, rate, attitude
-/// control and loads, and no prescribed acceleration.
+/// `[base]` with its rotation and disturbances, or its measured motion written out (a resolved
+/// scenario reads no file); for a free base its body, rate, attitude control and loads, and no
+/// prescribed acceleration.
 pub(super) fn base_spec(b: &BaseMotion, free: Option<&FreeBase>) -> BaseSpec {
+    let measured = b.motion.is_some();
     BaseSpec {
         free: free.map(|_| true),
         mass: free.map(|f| f.mass),
         inertia: free.map(|f| f.inertia),
         mount: free.map(|f| f.mount.to_vec()),
-        velocity: Some(b.velocity.to_vec()),
+        velocity: (!measured).then(|| b.velocity.to_vec()),
         rate: free.map(|f| f.rate),
         attitude: free.and_then(|f| f.attitude).map(|a| AttitudeSpec {
             kp: a.kp,
             kd: a.kd,
             target: Some(a.target),
         }),
-        loads: free.iter().flat_map(|f| &f.loads).map(load_spec).collect(),
-        acceleration: free.is_none().then(|| b.acceleration.to_vec()),
+        loads: free.iter().flat_map(|f| &f.loads).map(pulse_spec).collect(),
+        acceleration: (free.is_none() && !measured).then(|| b.acceleration.to_vec()),
         rotation: b.rotation.map(|r| RotationSpec {
             rate_amplitude: r.rate_amplitude,
             frequency: r.frequency,
             phase: Some(r.phase),
         }),
         disturbances: b.disturbances.iter().map(disturbance_spec).collect(),
+        motion: b.motion.as_ref().map(|m| MotionSpec {
+            file: None,
+            table: Some(MotionTableSpec {
+                t: m.times.clone(),
+                x: m.x.clone(),
+                y: m.y.clone(),
+                angle: m.angle.clone(),
+            }),
+        }),
     }
 }
 
@@ -89,22 +102,87 @@ pub(super) fn link_spec(l: &Link) -> LinkSpec {
     }
 }
 
-/// One `[[joint]]` with its friction law.
+/// One `[[joint]]` with its friction law and drive.
 pub(super) fn joint_spec(j: &Joint) -> JointSpec {
     JointSpec {
         stiffness: j.stiffness,
         rest_angle: Some(j.rest_angle),
         friction: Some(friction_spec(&j.friction)),
+        drive: j.drive.as_ref().map(drive_spec),
     }
 }
 
-/// One `[[load]]`.
-pub(super) fn load_spec(l: &LoadPulse) -> LoadSpec {
+/// `[joint.drive]` of a drive: its model and keys.
+fn drive_spec(d: &Drive) -> DriveSpec {
+    let mut s = DriveSpec {
+        model: d.model().name().into(),
+        ..Default::default()
+    };
+    match d {
+        Drive::Pd {
+            kp,
+            kd,
+            max_torque,
+            reference,
+        } => {
+            s.kp = Some(*kp);
+            s.kd = Some(*kd);
+            s.max_torque = *max_torque;
+            match *reference {
+                Reference::Target(x) => s.target = Some(x),
+                Reference::Profile {
+                    shape,
+                    from,
+                    to,
+                    start,
+                    duration,
+                } => {
+                    s.profile = Some(ProfileSpec {
+                        shape: Some(shape.name().into()),
+                        from,
+                        to,
+                        start,
+                        duration,
+                    });
+                }
+            }
+        }
+        Drive::Table(t) => {
+            s.times = Some(t.times.clone());
+            s.torques = Some(t.channels[0].clone());
+        }
+    }
+    s
+}
+
+/// One pulse (`[[load]]`, `[[base.load]]`) with its shape.
+pub(super) fn pulse_spec(p: &LoadPulse) -> LoadSpec {
     LoadSpec {
-        start: l.start,
-        duration: l.duration,
-        force: Some(l.force.to_vec()),
-        moment: Some(l.moment),
+        start: Some(p.start),
+        duration: Some(p.duration),
+        force: Some(p.force.to_vec()),
+        moment: Some(p.moment),
+        shape: Some(p.shape.name().into()),
+        ..Default::default()
+    }
+}
+
+/// One `[[load]]`: a pulse with its shape, or a table written out.
+pub(super) fn load_spec(l: &Load) -> LoadSpec {
+    match l {
+        Load::Pulse(p) => pulse_spec(p),
+        Load::Table(t) => {
+            let c = &t.table.channels;
+            LoadSpec {
+                table: Some(LoadTableSpec {
+                    t: t.table.times.clone(),
+                    fx: c[0].clone(),
+                    fy: c[1].clone(),
+                    mz: c[2].clone(),
+                }),
+                ..Default::default()
+            }
+        }
     }
 }
 

@@ -79,6 +79,41 @@ pub struct JointSpec {
     pub rest_angle: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<FrictionSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<DriveSpec>,
+}
+
+/// `[joint.drive]`: `model` selects the drive; only its keys are allowed.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    pub model: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kd: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_torque: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<ProfileSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub times: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torques: Option<Vec<f64>>,
+}
+
+/// `[joint.drive.profile]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProfileSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<String>,
+    pub from: f64,
+    pub to: f64,
+    pub start: f64,
+    pub duration: f64,
 }
 
 /// `[joint.friction]`: `model` selects the law; the other keys are its coefficients.
@@ -142,6 +177,8 @@ pub struct BaseSpec {
     pub attitude: Option<AttitudeSpec>,
     #[serde(default, rename = "load", skip_serializing_if = "Vec::is_empty")]
     pub loads: Vec<LoadSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionSpec>,
 }
 
 /// `[base.attitude]`: a free base's PD attitude controller.
@@ -152,6 +189,29 @@ pub struct AttitudeSpec {
     pub kd: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub target: Option<f64>,
+}
+
+/// `[base.motion]`: a measured base motion, from a file or written out.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSpec {
+    /// A CSV file with the columns `t, x, y, angle`, relative to the scenario file; read by
+    /// [`crate::scenario::load_str_with`] into `table`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// The same columns written out (`[base.motion.table]`), as a resolved scenario has them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<MotionTableSpec>,
+}
+
+/// `[base.motion.table]`: the columns of a motion file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionTableSpec {
+    pub t: Vec<f64>,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub angle: Vec<f64>,
 }
 
 /// `[base.rotation]`.
@@ -187,16 +247,38 @@ pub struct DisturbanceSpec {
     pub seed: u64,
 }
 
-/// `[[load]]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `[[load]]`: a pulse (`start`, `duration`, `force`, `moment`, `shape`) or a table (`file`,
+/// or `[load.table]` written out).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSpec {
-    pub start: f64,
-    pub duration: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force: Option<Vec<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub moment: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<String>,
+    /// A CSV file with the columns `t, fx, fy, mz`, relative to the scenario file; read by
+    /// [`crate::scenario::load_str_with`] into `table`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// The same columns written out (`[load.table]`), as a resolved scenario has them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<LoadTableSpec>,
+}
+
+/// `[load.table]`: the columns of a load file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadTableSpec {
+    pub t: Vec<f64>,
+    pub fx: Vec<f64>,
+    pub fy: Vec<f64>,
+    pub mz: Vec<f64>,
 }
 
 /// `[[capture]]`.

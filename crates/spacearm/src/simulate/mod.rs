@@ -1,17 +1,22 @@
 //! Time integration: piecewise between events, with dense output onto the output grid.
 //!
-//! Events are the start and end of every load pulse and every capture. The interval [0, T] is cut
-//! at every event time and each piece is integrated separately, so no step ever straddles a
-//! discontinuity of the right-hand side; captures are applied between pieces. Output samples
-//! t_k = k/output_rate are interpolated by the method's dense output; a sample that falls exactly
-//! on an event time belongs to the piece that starts there (it shows the state just after).
+//! Events are the start and end of every load pulse, every time of a load or drive table or of a
+//! measured base motion, the start and end of every drive profile, and every capture. The
+//! interval [0, T] is cut at every event time and each piece is integrated separately, so no step
+//! ever straddles a discontinuity of the right-hand side; captures are applied between pieces.
+//! Output samples t_k = k/output_rate are interpolated by the method's dense output; a sample
+//! that falls exactly on an event time belongs to the piece that starts there (it shows the
+//! state just after). Each piece [t_a, t_b] is integrated with `Data::piece_time` = (t_a + t_b)/2,
+//! so the sources that switch at its ends (pulses, table ends) keep the state they have inside
+//! it up to and including t_a and t_b. Events closer than [`EVENT_RESOLUTION`]·max(1 s, T) are
+//! one event (the first): the times of two tables that should coincide rarely do to the last bit.
 //!
-//! The integrated state is y = (θ, θ̇, W_load, W_base, D_friction) (for a free base (q, q̇, …)
-//! with q = (x_O, y_O, θ₀, θ), [`crate::free_base`]): the last three are the work of the ender
-//! loads, the work of the base's inertial forces (a free base: of its actuators) and the energy
-//! dissipated by friction, integrated alongside the motion (with tolerances that let them not influence the step size)
-//! for the energy balance. Without energy columns ([`Output::Ender`]) they are left out and
-//! y = (θ, θ̇).
+//! The integrated state is y = (θ, θ̇, W_load, W_base, W_drive, D_friction) (for a free base
+//! (q, q̇, …) with q = (x_O, y_O, θ₀, θ), [`crate::free_base`]): the last four are the work of
+//! the ender loads, of the base's inertial forces (a free base: of its actuators) and of the
+//! joint drives, and the energy dissipated by friction, integrated alongside the motion (with
+//! tolerances that let them not influence the step size) for the energy balance. Without energy
+//! columns ([`Output::Ender`]) they are left out and y = (θ, θ̇).
 //!
 //! At each output sample, the row computes only the stages its columns need
 //! ([`crate::columns`]): the lean output needs the base-frame kinematics alone, the full output
@@ -35,6 +40,7 @@ use crate::model::Model;
 use crate::state::StateVec;
 
 use pieces::pieces;
+pub use pieces::{EVENT_RESOLUTION, event_times};
 use run::Run;
 
 /// What the output trajectory holds.
@@ -183,9 +189,9 @@ pub fn simulate_with_progress(
 
 /// Simulate `model` with `options`, reporting progress as [`simulate_with_progress`] does.
 ///
-/// The state is a fixed-size array for D ≤ 9 generalized coordinates (D = N for a prescribed
-/// base, N + 3 for a free one: N ≤ 6 links on a free base; the integration then allocates
-/// nothing per step or per sample) and a `Vec` beyond.
+/// The state is a fixed-size array up to 22 components (2D + 4 with energy columns; D = N for a
+/// prescribed base, N + 3 for a free one: D ≤ 9, so N ≤ 6 links on a free base; the integration
+/// then allocates nothing per step or per sample) and a `Vec` beyond.
 pub fn simulate_with(
     model: &Model,
     options: &SimOptions,
@@ -225,33 +231,22 @@ fn run_at(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
     let selection = options.output.selection(model.n());
-    // energy columns integrate the three works too (2D + 3 components, D = N for a prescribed
-    // base, N + 3 for a free one)
+    // energy columns integrate the works too (2D + 4 components, D = N for a prescribed base,
+    // N + 3 for a free one)
     let works = selection.needs() >= crate::columns::Stage::Energy;
-    match (model.dof(), works) {
-        (1, true) => run_pieces::<[f64; 5]>(model, selection, times, progress),
-        (2, true) => run_pieces::<[f64; 7]>(model, selection, times, progress),
-        (3, true) => run_pieces::<[f64; 9]>(model, selection, times, progress),
-        (4, true) => run_pieces::<[f64; 11]>(model, selection, times, progress),
-        (5, true) => run_pieces::<[f64; 13]>(model, selection, times, progress),
-        (6, true) => run_pieces::<[f64; 15]>(model, selection, times, progress),
-        (7, true) => run_pieces::<[f64; 17]>(model, selection, times, progress),
-        (8, true) => run_pieces::<[f64; 19]>(model, selection, times, progress),
-        (9, true) => run_pieces::<[f64; 21]>(model, selection, times, progress),
-        (1, false) => run_pieces::<[f64; 2]>(model, selection, times, progress),
-        (2, false) => run_pieces::<[f64; 4]>(model, selection, times, progress),
-        (3, false) => run_pieces::<[f64; 6]>(model, selection, times, progress),
-        (4, false) => run_pieces::<[f64; 8]>(model, selection, times, progress),
-        (5, false) => run_pieces::<[f64; 10]>(model, selection, times, progress),
-        (6, false) => run_pieces::<[f64; 12]>(model, selection, times, progress),
-        (7, false) => run_pieces::<[f64; 14]>(model, selection, times, progress),
-        (8, false) => run_pieces::<[f64; 16]>(model, selection, times, progress),
-        (9, false) => run_pieces::<[f64; 18]>(model, selection, times, progress),
-        _ => run_pieces::<Vec<f64>>(model, selection, times, progress),
+    let len = 2 * model.dof() + if works { crate::energy::WORKS } else { 0 };
+    macro_rules! by_length {
+        ($($len:literal)*) => {
+            match len {
+                $($len => run_pieces::<[f64; $len]>(model, selection, times, progress),)*
+                _ => run_pieces::<Vec<f64>>(model, selection, times, progress),
+            }
+        };
     }
+    by_length!(2 4 6 8 10 12 14 16 18 20 22)
 }
 
-/// The pipeline: for every event-free piece, apply its captures, set its load, integrate it,
+/// The pipeline: for every event-free piece, apply its captures, set its sources, integrate it,
 /// write its output rows and carry its end state over to the next.
 fn run_pieces<S: StateVec>(
     model: &Model,
@@ -262,7 +257,7 @@ fn run_pieces<S: StateVec>(
     let mut run = Run::<S>::new(model, selection, times)?;
     for piece in pieces(model, run.times()) {
         run.apply_captures(piece.start)?;
-        run.set_load(piece.start);
+        run.set_piece(&piece);
         run.integrate_piece(&piece, progress)?;
         run.write_rows(&piece)?;
         run.advance(&piece, progress)?;

@@ -1,5 +1,6 @@
-//! The event-free pieces of a run: [0, T] cut at every pulse edge (ender pulses and a free
-//! base's thruster pulses) and capture, with the output samples each piece writes.
+//! The event-free pieces of a run: [0, T] cut at every event (load edges and table times, a free
+//! base's thruster pulses, drive profile ends and table times, the knots of a measured base
+//! motion, captures), with the output samples each piece writes.
 
 use std::ops::Range;
 
@@ -15,19 +16,56 @@ pub(super) struct Piece {
     pub(super) samples: Range<usize>,
 }
 
-/// The pieces of `model`'s run, in order, for the output sample times `times`.
-pub(super) fn pieces(model: &Model, times: &[f64]) -> Vec<Piece> {
-    // event times: 0, T, every pulse edge (ender and base loads), every capture, sorted and unique
+/// Relative resolution of event times: events closer than this × max(1 s, T) are one.
+pub const EVENT_RESOLUTION: f64 = 1e-12;
+
+/// The distance (s) below which two event times are one.
+pub(super) fn event_tolerance(model: &Model) -> f64 {
+    EVENT_RESOLUTION * model.duration.max(1.0)
+}
+
+/// The event times in [0, T], sorted, those closer than [`EVENT_RESOLUTION`]·max(1 s, T) merged
+/// into the first (T stays the last): 0, T, every load's edges (and a table's times), every
+/// thruster pulse's edges, every drive profile's start and end and drive table's times, every knot of a measured base motion,
+/// every capture.
+pub fn event_times(model: &Model) -> Vec<f64> {
     let mut events = vec![0.0, model.duration];
-    let base_loads = model.free_base.iter().flat_map(|fb| &fb.loads);
-    for p in model.loads.iter().chain(base_loads) {
-        events.push(p.start);
-        events.push(p.end());
+    for l in &model.loads {
+        events.extend(l.events());
+    }
+    for p in model.free_base.iter().flat_map(|fb| &fb.loads) {
+        events.extend([p.start, p.end()]);
+    }
+    for d in model.joints.iter().filter_map(|j| j.drive.as_ref()) {
+        events.extend(d.events());
+    }
+    if let Some(m) = &model.base.motion {
+        events.extend_from_slice(m.samples()[0]);
     }
     events.extend(model.captures.iter().map(|c| c.time));
     events.retain(|&t| (0.0..=model.duration).contains(&t));
     events.sort_by(f64::total_cmp);
-    events.dedup();
+    let tol = event_tolerance(model);
+    let mut merged: Vec<f64> = Vec::with_capacity(events.len());
+    for t in events {
+        match merged.last_mut() {
+            Some(last) if t - *last <= tol => {
+                if t == model.duration {
+                    *last = t;
+                }
+            }
+            _ => merged.push(t),
+        }
+    }
+    if merged.len() == 1 {
+        merged.push(model.duration);
+    }
+    merged
+}
+
+/// The pieces of `model`'s run, in order, for the output sample times `times`.
+pub(super) fn pieces(model: &Model, times: &[f64]) -> Vec<Piece> {
+    let events = event_times(model);
     // the samples of each piece follow those of the one before
     let mut k = 0;
     let count = events.len() - 1;

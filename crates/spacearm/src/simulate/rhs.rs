@@ -1,7 +1,8 @@
-//! The right-hand side handed to the integrator: y = (θ, θ̇[, W_load, W_base, D_friction]) and
-//! dy/dt = (θ̇, θ̈[, θ̇ᵀτ_load, θ̇ᵀτ_base, −θ̇ᵀτ_friction]) from one [`forward`] evaluation; for a
-//! free base y = (q, q̇[, W_load, W_actuator, D_friction]) with q = (x_O, y_O, θ₀, θ) and the
-//! works of the ender loads and of the base's actuators in the inertial frame.
+//! The right-hand side handed to the integrator: y = (θ, θ̇[, W_load, W_base, W_drive,
+//! D_friction]) and dy/dt = (θ̇, θ̈[, θ̇ᵀτ_load, θ̇ᵀτ_base, θ̇ᵀτ_drive, −θ̇ᵀτ_friction]) from one
+//! [`forward`] evaluation; for a free base y = (q, q̇[, W_load, W_actuator, W_drive,
+//! D_friction]) with q = (x_O, y_O, θ₀, θ) and the works of the ender loads and of the base's
+//! actuators in the inertial frame.
 
 use std::cell::RefCell;
 
@@ -47,7 +48,7 @@ impl<'a> Rhs<'a> {
         let n = d.n;
         set_state(&mut d, t, y);
         let result = forward(self.model, &mut d);
-        // dθ/dt = θ̇, dθ̇/dt = θ̈, and the power of loads, base forces and friction
+        // dθ/dt = θ̇, dθ̇/dt = θ̈, and the power of loads, base forces, drives and friction
         let v = &y[n..2 * n];
         dydt[..n].copy_from_slice(v);
         dydt[n..2 * n].copy_from_slice(&d.a);
@@ -55,31 +56,29 @@ impl<'a> Rhs<'a> {
             let dot = |a: &[f64]| a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
             dydt[2 * n] = dot(&d.tau_load);
             dydt[2 * n + 1] = dot(&d.tau_base);
-            dydt[2 * n + 2] = -dot(&d.tau_friction);
+            dydt[2 * n + 2] = dot(&d.tau_drive);
+            dydt[2 * n + 3] = -dot(&d.tau_friction);
         }
         if let Err(e) = result {
             self.record(e);
         }
     }
 
-    /// dy/dt for a free base: y = (q, q̇[, W_load, W_actuator, D_friction]).
+    /// dy/dt for a free base: y = (q, q̇[, W_load, W_actuator, W_drive, D_friction]).
     fn eval_free(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let mut d = self.data.borrow_mut();
         let dim = d.n + BASE_DOF;
         set_state_free(&mut d, t, y);
         let result = free_base::forward(self.model, &mut d);
-        // dq/dt = q̇, dq̇/dt = q̈, and the power of loads, actuators and friction
+        // dq/dt = q̇, dq̇/dt = q̈, and the power of loads, actuators, drives and friction
         dydt[..dim].copy_from_slice(&y[dim..2 * dim]);
         dydt[dim..2 * dim].copy_from_slice(&d.free.a);
         if dydt.len() > 2 * dim {
             dydt[2 * dim] = free_base::load_power(&d);
             dydt[2 * dim + 1] = free_base::actuator_power(&d);
-            dydt[2 * dim + 2] = -d
-                .tau_friction
-                .iter()
-                .zip(&d.v)
-                .map(|(f, v)| f * v)
-                .sum::<f64>();
+            let dot = |a: &[f64]| a.iter().zip(&d.v).map(|(x, y)| x * y).sum::<f64>();
+            dydt[2 * dim + 2] = dot(&d.tau_drive);
+            dydt[2 * dim + 3] = -dot(&d.tau_friction);
         }
         if let Err(e) = result {
             self.record(e);

@@ -55,7 +55,7 @@ pub(super) fn write_row(
     }
     let energy = if needs >= Stage::Energy {
         let dof = model.dof();
-        let works = [y[2 * dof], y[2 * dof + 1], y[2 * dof + 2]];
+        let works = std::array::from_fn(|k| y[2 * dof + k]);
         EnergyBalance::new(model, d, works, context.e0, context.capture_energy)
     } else {
         EnergyBalance::default()

@@ -7,7 +7,6 @@ use crate::dynamics::forward;
 use crate::energy::{kinetic_energy_of, mechanical_energy};
 use crate::error::SimError;
 use crate::kinematics::rest_ender_base;
-use crate::loads::total_load;
 use crate::model::Model;
 use crate::state::StateVec;
 
@@ -24,7 +23,7 @@ pub(super) struct Run<'a, S> {
     selection: Selection,
     rhs: Rhs<'a>,
     /// The integrated state at the start of the next piece: θ, θ̇ (a free base: q, q̇) and, when
-    /// energy columns are selected, the works W_load, W_base, D_friction.
+    /// energy columns are selected, the works W_load, W_base, W_drive, D_friction.
     y: Vec<f64>,
     /// The output sample times (t_k = k / output_rate, or the caller's of `simulate_at`).
     times: Vec<f64>,
@@ -49,7 +48,7 @@ impl<'a, S: StateVec> Run<'a, S> {
         times: Vec<f64>,
     ) -> Result<Self, SimError> {
         let works = if selection.needs() >= Stage::Energy {
-            3
+            crate::energy::WORKS
         } else {
             0
         };
@@ -108,7 +107,8 @@ impl<'a, S: StateVec> Run<'a, S> {
     /// free base q̇, conserving momentum), recording the jump of the kinetic energy.
     pub(super) fn apply_captures(&mut self, t: f64) -> Result<(), SimError> {
         let (model, n, dof) = (self.model, self.model.n(), self.model.dof());
-        for c in model.captures.iter().filter(|c| c.time == t) {
+        let tol = super::pieces::event_tolerance(model);
+        for c in model.captures.iter().filter(|c| (c.time - t).abs() <= tol) {
             let mut d = self.rhs.data.borrow_mut();
             set_any_state(model, &mut d, t, &self.y);
             forward(model, &mut d)?;
@@ -150,16 +150,11 @@ impl<'a, S: StateVec> Run<'a, S> {
         Ok(())
     }
 
-    /// The ender load (and a free base's thruster load) acting on the piece that starts at `t`
-    /// (pulses are constant between events).
-    pub(super) fn set_load(&mut self, t: f64) {
-        let (f, m) = total_load(&self.model.loads, t);
-        let mut d = self.rhs.data.borrow_mut();
-        d.force_w = f;
-        d.moment = m;
-        if let Some(fb) = &self.model.free_base {
-            (d.base_force_w, d.base_moment) = total_load(&fb.loads, t);
-        }
+    /// The sources that switch at events (load edges, table ends and knots, a free base's
+    /// thruster pulses) keep, through `piece` and at its ends, the state they have inside it: at
+    /// its midpoint.
+    pub(super) fn set_piece(&mut self, piece: &Piece) {
+        self.rhs.data.borrow_mut().piece_time = Some(0.5 * (piece.start + piece.end));
     }
 
     /// Integrate `piece`, collecting the states at its samples and at its end.
