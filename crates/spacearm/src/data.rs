@@ -57,7 +57,7 @@ pub struct Data {
     /// including its ends; with `None` they switch at `t` (on half-open intervals [start, end)).
     pub piece_time: Option<f64>,
     /// F (2, N): ender force acting at `t`, world; written by [`crate::forward`] (stage 1,
-    /// [`crate::loads::ender_load`]) from the model's loads ([`crate::dynamics::forward_with_base`]
+    /// [`crate::dynamics::ender_load`]) from the model's loads ([`crate::dynamics::forward_with_base`]
     /// reads whatever it holds).
     pub force_w: [f64; 2],
     /// M_z (N·m): ender moment acting at `t`; written with `force_w`.

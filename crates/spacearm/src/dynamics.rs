@@ -24,7 +24,7 @@
 //!
 //! | stage | function | reads | writes |
 //! |---|---|---|---|
-//! | 1 inputs at t | [`forward`] (`BaseMotion::state`, [`crate::loads::ender_load`]) | `t`, `piece_time`, model.base, model.loads | `base`, `force_w`, `moment` |
+//! | 1 inputs at t | [`forward`] (`BaseMotion::state`, [`ender_load`]) | `t`, `piece_time`, model.base, model.loads | `base`, `force_w`, `moment` |
 //! | 2 kinematics | [`kinematics`] | `q`, `base.angle` | `cos_w, sin_w, cos_b, sin_b, joint_w, ender_w, ender_b` |
 //! | 3 mass matrix | [`mass_matrix`] | stage 2, `bodies` | `mass_matrix` |
 //! | 4 bias | [`bias`] (two RNEA passes) | stage 2, `v`, `base` | `tau_coriolis, tau_base` |
@@ -239,8 +239,16 @@ pub fn forward(model: &Model, d: &mut Data) -> Result<(), SimError> {
     }
     // 1. base motion and ender load at t
     d.base = model.base.state(d.t);
-    crate::loads::ender_load(model, d);
+    ender_load(model, d);
     forward_with_base(model, d)
+}
+
+/// Stage 1b: write the ender load acting at `d.t` to `d.force_w`, `d.moment`, each load on or
+/// off by `d.piece_time` (by `d.t` when it is `None`).
+#[inline]
+pub fn ender_load(model: &Model, d: &mut Data) {
+    let inside = d.piece_time.unwrap_or(d.t);
+    (d.force_w, d.moment) = crate::loads::sum(&model.loads, d.t, inside);
 }
 
 /// [`forward`] with the base state already in `d.base` and the ender load in `d.force_w`,

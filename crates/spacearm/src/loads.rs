@@ -8,8 +8,6 @@
 //! every time), and takes the on/off state of each load from a time inside the piece it
 //! integrates ([`crate::Data::piece_time`]).
 
-use crate::data::Data;
-use crate::model::Model;
 use crate::tables::LinearTable;
 
 /// The time profile of a pulse, by name (one list for the reader and its messages).
@@ -169,7 +167,7 @@ pub(crate) fn pulse_sum(pulses: &[LoadPulse], t: f64, inside: f64) -> ([f64; 2],
 
 /// The total ender load at `t` of a piece holding the time `inside`.
 #[inline]
-fn sum(loads: &[Load], t: f64, inside: f64) -> ([f64; 2], f64) {
+pub(crate) fn sum(loads: &[Load], t: f64, inside: f64) -> ([f64; 2], f64) {
     let mut f = [0.0; 2];
     let mut m = 0.0;
     for l in loads {
@@ -179,14 +177,6 @@ fn sum(loads: &[Load], t: f64, inside: f64) -> ([f64; 2], f64) {
         m += ml;
     }
     (f, m)
-}
-
-/// Stage 1b: write the ender load acting at `d.t` to `d.force_w`, `d.moment`, each load on or
-/// off by `d.piece_time` (by `d.t` when it is `None`).
-#[inline]
-pub fn ender_load(model: &Model, d: &mut Data) {
-    let inside = d.piece_time.unwrap_or(d.t);
-    (d.force_w, d.moment) = sum(&model.loads, d.t, inside);
 }
 
 #[cfg(test)]
