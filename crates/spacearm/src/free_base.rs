@@ -61,7 +61,7 @@
 //! (`tests/free_base.rs`).
 
 use crate::data::Data;
-use crate::dynamics::{joint_torques, kinematics, load_torque, newton_euler};
+use crate::dynamics::{ender_load, joint_torques, kinematics, load_torque, newton_euler};
 use crate::error::SimError;
 use crate::inertia;
 use crate::linalg;
@@ -133,7 +133,7 @@ pub fn forward(model: &Model, d: &mut Data) -> Result<(), SimError> {
         return crate::dynamics::forward(model, d);
     };
     // 1. the ender load and the thrusters at t (on or off by the piece's time)
-    crate::loads::ender_load(model, d);
+    ender_load(model, d);
     let inside = d.piece_time.unwrap_or(d.t);
     (d.base_force_w, d.base_moment) = crate::loads::pulse_sum(&fb.loads, d.t, inside);
     forward_with_loads(model, d)
