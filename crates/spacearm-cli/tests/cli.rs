@@ -1435,14 +1435,28 @@ fn ensembles_do_not_depend_on_the_thread_count_and_follow_the_seed() {
 }
 
 #[test]
-fn an_ensemble_needs_a_disturbance() {
+fn an_ensemble_without_disturbances_warns_and_runs_identical_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let sc = write(tmp.path(), "small.toml", SMALL);
     let dir = tmp.path().join("e");
     let o = run(&["ensemble", s(&sc), "--runs", "3", "--out", s(&dir), "-q"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("base.disturbance"), "{}", stderr(&o));
-    assert!(!dir.exists());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning:") && stderr(&o).contains("every run is the same"),
+        "{}",
+        stderr(&o)
+    );
+    let runs = rows(&dir.join("runs.csv"));
+    assert_eq!(runs.len(), 4);
+    assert!(runs[0].starts_with("run,ender_dx.peak_abs"), "{}", runs[0]);
+    // run k differs from run 0 only in its index
+    let metrics = |r: &str| r.split_once(',').unwrap().1.to_string();
+    assert!(runs[2..].iter().all(|r| metrics(r) == metrics(&runs[1])));
+    // the band has zero width: p05 == p95 for ender_dy at every sample
+    for row in rows(&dir.join("ensemble.csv")).iter().skip(1) {
+        let v: Vec<&str> = row.split(',').collect();
+        assert_eq!(v[8], v[10], "{row}");
+    }
 }
 
 #[test]

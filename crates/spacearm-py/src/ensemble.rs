@@ -40,15 +40,13 @@ pub struct EnsembleChunk {
 #[pymethods]
 impl EnsemblePlan {
     /// Check an ensemble of `runs` runs of `scenario` with seed `seed` (as `spacearm
-    /// ensemble --runs --seed`): the scenario needs a `[[base.disturbance]]`, and every run's
+    /// ensemble --runs --seed`): every run's
     /// `ender_dx`, `ender_dy` are kept (at most 2.5e8 values). Raises `ScenarioError`.
     #[new]
     fn new(py: Python<'_>, scenario: Py<PyScenario>, runs: usize, seed: u64) -> PyResult<Self> {
         let model = scenario.get().model.clone();
         let err = |m: String| crate::errors::value_error(py, &model.name, "", m);
-        let ensemble = Ensemble::new(&model, seed).map_err(|e| {
-            crate::errors::value_error(py, &model.name, "base.disturbance", e.to_string())
-        })?;
+        let ensemble = Ensemble::new(&model, seed);
         if runs == 0 {
             return Err(err("runs must be at least 1".into()));
         }
@@ -69,6 +67,16 @@ impl EnsemblePlan {
     }
 
     /// The number of runs.
+    /// Whether the runs differ (the scenario has a `[[base.disturbance]]`).
+    #[getter]
+    fn varies(&self) -> bool {
+        self.ensemble.varies()
+    }
+
+    /// The warning for an ensemble of identical runs.
+    #[classattr]
+    const IDENTICAL_RUNS: &'static str = ensemble::IDENTICAL_RUNS;
+
     #[getter]
     fn runs(&self) -> usize {
         self.runs

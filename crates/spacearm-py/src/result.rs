@@ -20,7 +20,9 @@ use crate::convert::serialize_to_py;
 /// The sampled output of `Scenario.simulate()`: one float64 array per column, all of
 /// `len(result)` samples at t = k/output_rate. Column names and units are those of
 /// `timeseries.csv` (docs/scenario.md). A read-only mapping {column: array}; pickles.
-#[pyclass(name = "Result", module = "spacearm", frozen, mapping)]
+/// Users see it inside `spacearm.Result`, a `dict` subclass made in Python (an abi3 module
+/// cannot subclass `dict`), so that `pd.DataFrame(r)` works.
+#[pyclass(name = "NativeResult", module = "spacearm._native", frozen, mapping)]
 pub struct SimResult {
     model: Arc<Model>,
     output: Output,
@@ -73,6 +75,12 @@ impl SimResult {
             captures: sim.captures,
             wall_time_s,
         })
+    }
+
+    /// Wrap in `spacearm.Result` (the `dict` users see).
+    pub fn into_user<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let native = Bound::new(py, self)?;
+        py.import("spacearm")?.getattr("Result")?.call1((native,))
     }
 
     /// The simulation back as the core's type (the columns copied out of the arrays).

@@ -221,7 +221,7 @@ impl PyScenario {
     /// The GIL is released while the simulation runs, so threads can simulate in parallel.
     /// Raises `SimulationError` when the integration fails and `KeyboardInterrupt` on Ctrl-C.
     #[pyo3(signature = (output = "full"))]
-    fn simulate(&self, py: Python<'_>, output: &str) -> PyResult<SimResult> {
+    fn simulate<'py>(&self, py: Python<'py>, output: &str) -> PyResult<Bound<'py, PyAny>> {
         let output = match output {
             "full" => Output::Full,
             "ender" => Output::Ender,
@@ -250,7 +250,7 @@ impl PyScenario {
             return Err(e);
         }
         let sim = run.map_err(|e| simulation_error(py, &e))?;
-        SimResult::new(py, self.model.clone(), output, sim, wall_time_s)
+        SimResult::new(py, self.model.clone(), output, sim, wall_time_s)?.into_user(py)
     }
 
     /// The modal analysis about rest, as `spacearm modes --json` prints it: a dict with

@@ -40,6 +40,33 @@ def test_to_pandas_has_one_column_per_output_column_indexed_by_t(e2i1_full):
     assert list(dict(r)) == r.columns == list(r.keys()) == list(iter(r))
     plain = pd.DataFrame(dict(r))
     assert list(plain.columns) == r.columns and len(plain) == len(r)
+    # and a dict: pd.DataFrame(r) itself has one column per output column (`t` a column too)
+    assert isinstance(r, dict) and isinstance(r, spacearm.Result)
+    direct = pd.DataFrame(r)
+    assert list(direct.columns) == r.columns and len(direct) == len(r) == len(r.t)
+    for name in r.columns:
+        np.testing.assert_array_equal(direct[name].to_numpy(), r[name])
+
+
+def test_result_is_read_only(e2i1_full):
+    r = e2i1_full
+    before = r["theta1"].copy()
+    for change in (
+        lambda: r.__setitem__("theta1", before),
+        lambda: r.__delitem__("theta1"),
+        lambda: r.update({"x": before}),
+        lambda: r.pop("theta1"),
+        r.clear,
+    ):
+        with pytest.raises(TypeError, match="read-only"):
+            change()
+    with pytest.raises(ValueError, match="read-only"):
+        r["theta1"][0] = 1.0  # NumPy's own refusal
+    assert r.columns == list(r) and "theta1" in r
+    np.testing.assert_array_equal(r["theta1"], before)
+    mine = dict(r)
+    mine["extra"] = before  # the copy is an ordinary dict
+    assert "extra" not in r
 
 
 def test_summary_is_summary_json_of_spacearm_run(e2i1_full, cli, tmp_path, paper):

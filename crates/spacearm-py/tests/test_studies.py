@@ -85,9 +85,25 @@ def test_ensemble_band_is_the_statistics_of_the_runs(e4):
     np.testing.assert_allclose(e.band["ender_dy_p95"], np.percentile(dys, 95, axis=0), rtol=4e-15, atol=1e-19)
 
 
+def test_ensemble_without_disturbances_warns_and_gives_identical_runs(e2, cli, tmp_path):
+    # the issue's own call: E2-I1 has no [[base.disturbance]]
+    with pytest.warns(UserWarning, match="every run is the same"):
+        e = spacearm.ensemble(e2, runs=3, seed=7)
+    assert list(e.runs.columns[:1]) == ["run"] and len(e.runs) == 3
+    assert not any(c.startswith("seed") for c in e.runs.columns)
+    metrics = e.runs.drop(columns="run")
+    assert (metrics.iloc[1:].to_numpy() == metrics.iloc[0].to_numpy()).all()
+    assert (e.band["ender_dy_p05"] == e.band["ender_dy_p95"]).all()
+    # as the CLI, which warns on stderr and writes the same runs
+    out = tmp_path / "ens"
+    cp = cli("ensemble", write_scenario(tmp_path, e2), "--runs", 3, "--seed", 7, "--out", out, "--quiet")
+    assert "every run is the same" in cp.stderr
+    frames_equal(e.runs, read_csv(out / "runs.csv"))
+    # the std columns are all 0 here, which pandas reads from the CSV as integers
+    pd.testing.assert_frame_equal(e.band, read_csv(out / "ensemble.csv"), check_exact=True, check_dtype=False)
+
+
 def test_ensemble_errors(e2, e4):
-    with pytest.raises(spacearm.ScenarioError, match="base.disturbance"):
-        spacearm.ensemble(e2, runs=3)
     with pytest.raises(spacearm.ScenarioError, match="at least 1"):
         spacearm.ensemble(e4, runs=0)
     bad = e4.with_value("solver.max_steps", 3)

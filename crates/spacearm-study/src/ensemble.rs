@@ -63,15 +63,11 @@ pub fn run_seeds(seed: u64, k: u64, count: usize) -> Vec<u64> {
     (0..count).map(|_| rng.next_u64() >> 1).collect()
 }
 
-/// Why an ensemble cannot be made.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum EnsembleError {
-    /// Every run would be the same.
-    #[error(
-        "base.disturbance: the scenario has no [[base.disturbance]]; every run would be the same"
-    )]
-    NoDisturbance,
-}
+/// The warning for an ensemble whose scenario has no `[[base.disturbance]]`: it is made (a
+/// scenario file can be checked with the same command as its disturbed variants), but its runs
+/// are all the same realization, so the band has zero width and the PSD is one run's.
+pub const IDENTICAL_RUNS: &str =
+    "the scenario has no [[base.disturbance]]: every run is the same (the band has zero width)";
 
 /// Why one run gave no result.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -120,20 +116,23 @@ pub struct EnsembleRun {
 }
 
 impl Ensemble {
-    /// The ensemble of `model` with seed `seed`; a scenario without disturbances is refused.
-    pub fn new(model: &Model, seed: u64) -> Result<Ensemble, EnsembleError> {
+    /// The ensemble of `model` with seed `seed`. A scenario without disturbances gives an
+    /// ensemble of identical runs ([`Ensemble::varies`] is false; warn with [`IDENTICAL_RUNS`]).
+    pub fn new(model: &Model, seed: u64) -> Ensemble {
         let spec = model.to_scenario();
         let disturbances = spec.base.as_ref().map_or(0, |b| b.disturbances.len());
-        if disturbances == 0 {
-            return Err(EnsembleError::NoDisturbance);
-        }
-        Ok(Ensemble {
+        Ensemble {
             name: model.name.clone(),
             seed,
             disturbances,
             samples: model.sample_count(),
             spec,
-        })
+        }
+    }
+
+    /// Whether the runs differ: the scenario has at least one `[[base.disturbance]]`.
+    pub fn varies(&self) -> bool {
+        self.disturbances > 0
     }
 
     /// Whether `runs` runs fit in [`MAX_STORED`] stored values.

@@ -53,8 +53,14 @@ struct EnsembleJson<'a> {
 /// Run the ensemble into `args.out`, atomically.
 pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
     let model = super::load_scenario(&args.scenario)?;
-    let ens = Ensemble::new(&model, args.seed)
-        .map_err(|e| CliError::bad_input(anyhow!("{}: {e}", args.scenario.display())))?;
+    let ens = Ensemble::new(&model, args.seed);
+    if !ens.varies() {
+        eprintln!(
+            "warning: {}: {}",
+            args.scenario.display(),
+            spacearm_study::ensemble::IDENTICAL_RUNS
+        );
+    }
     let runs = args.runs as usize;
     check_size(&ens, runs, model.sample_count())?;
     // every run's model is built when it runs (run 0 now: a bad derived model is a bug)

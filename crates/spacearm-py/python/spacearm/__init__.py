@@ -13,15 +13,14 @@ those of docs/scenario.md (SI, angles in rad, indices from 0). See docs/python.m
 
 from __future__ import annotations
 
-import collections.abc as _abc
 import os as _os
+import warnings as _warnings
 from pathlib import Path as _Path
 
 from . import _native
 from ._native import (
     EnsembleChunk,
     EnsemblePlan,
-    Result,
     Scenario,
     ScenarioError,
     SimulationError,
@@ -48,8 +47,57 @@ __all__ = [
 PAPER_SCENARIOS_DIR: str = str(_Path(__file__).resolve().parent / "paper")
 """The paper's scenario files, shipped in the package (`spacearm/paper/*.toml`)."""
 
-# a Result is a read-only mapping {column: array}: pd.DataFrame(r), dict(r)
-_abc.Mapping.register(Result)
+
+class Result(dict):
+    """The sampled output of `Scenario.simulate()`: a read-only `dict` {column: float64 array}
+    of `len(r)` samples at t = k/output_rate (so `pd.DataFrame(r)` and `dict(r)` work).
+
+    Column names and units are those of `timeseries.csv` (docs/scenario.md). The arrays are
+    read-only and shared with `r.t`, `r.to_dict()` and `r.to_pandas()`; setting or deleting an
+    item raises `TypeError` (`dict(r)` is a mutable copy). `len(r)` is the number of samples,
+    as `len(r.to_pandas())`. Pickles exactly. The properties and methods (`t`, `columns`,
+    `units`, `name`, `output`, `wall_time_s`, `stats`, `captures`, `to_dict`, `to_pandas`,
+    `metrics`, `summary`) are the native result's (`spacearm._native.NativeResult`).
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: _native.NativeResult):
+        if not isinstance(native, _native.NativeResult):
+            raise TypeError("Result is made by Scenario.simulate()")
+        dict.__init__(self, native.items())
+        self._native = native
+
+    def __getattr__(self, name: str):
+        if name == "_native":  # not yet set (during unpickling)
+            raise AttributeError(name)
+        return getattr(self._native, name)
+
+    def __missing__(self, name):
+        return self._native[name]  # the KeyError naming the columns
+
+    def __dir__(self):
+        return sorted(set(dict.__dir__(self)) | set(dir(self._native)))
+
+    def __len__(self) -> int:
+        return len(self._native)
+
+    def __repr__(self) -> str:
+        return repr(self._native)
+
+    def __reduce__(self):
+        return (Result, (self._native,))
+
+    def _refuse(self, *args, **kwargs):
+        raise TypeError("a Result is read-only (dict(r) is a mutable copy)")
+
+    __setitem__ = __delitem__ = __ior__ = _refuse
+    clear = pop = popitem = setdefault = update = _refuse
+
+    def __eq__(self, other) -> bool:
+        return self is other
+
+    __hash__ = None
 
 
 def paper_scenarios(directory: str | _os.PathLike[str] | None = None) -> dict[str, Scenario]:
@@ -142,11 +190,14 @@ def ensemble(
     Local runs use `jobs` Rust threads (default: the available cores) with the GIL released;
     Ctrl-C stops them (`KeyboardInterrupt`). With `client` (a `dask.distributed.Client`),
     chunks of `chunk_size` runs are simulated on its workers (which need spacearm installed)
-    and gathered in run order; the result is identical. Needs pandas. Raises `ScenarioError`
-    for a scenario without `[[base.disturbance]]` and `SimulationError` naming the first run
-    that failed.
+    and gathered in run order; the result is identical. Needs pandas. A scenario without
+    `[[base.disturbance]]` gives identical runs and a `UserWarning` (as the CLI's warning).
+    Raises `ScenarioError` for bad `runs` and `SimulationError` naming the first run that
+    failed.
     """
     plan = EnsemblePlan(scenario, runs, seed)
+    if not plan.varies:
+        _warnings.warn(f"{scenario.name}: {EnsemblePlan.IDENTICAL_RUNS}", UserWarning, stacklevel=2)
     if client is None:
         chunks = [plan.run(0, runs, jobs)]
     else:
@@ -199,8 +250,8 @@ def _restore_scenario(toml_text: str) -> Scenario:
     return loads(toml_text)
 
 
-def _restore_result(state) -> Result:
-    return Result._restore(state)
+def _restore_result(state) -> _native.NativeResult:
+    return _native.NativeResult._restore(state)
 
 
 def _restore_ensemble_plan(scenario, runs, seed) -> EnsemblePlan:

@@ -232,9 +232,10 @@ class Scenario:
         prescribed base, the arm's. Raises `ValueError`, or `KeyError` for a key of `base`."""
 
 @final
-class Result(Mapping[str, _Array]):
-    """The sampled output of `Scenario.simulate()`: a read-only mapping {column: float64 array}.
-    Pickles."""
+class Result(dict[str, _Array]):
+    """The sampled output of `Scenario.simulate()`: a read-only `dict` {column: float64 array}
+    (so `pd.DataFrame(r)` and `dict(r)` work; setting or deleting an item raises TypeError).
+    `len(r)` is the number of samples. Pickles."""
 
     @property
     def t(self) -> _Array:
@@ -294,7 +295,11 @@ class Ensemble:
 class EnsemblePlan:
     """The checked plan behind `ensemble()` (picklable; for custom schedulers)."""
 
+    IDENTICAL_RUNS: str
     def __init__(self, scenario: Scenario, runs: int, seed: int) -> None: ...
+    @property
+    def varies(self) -> bool:
+        """Whether the runs differ (the scenario has a `[[base.disturbance]]`)."""
     @property
     def runs(self) -> int: ...
     @property
@@ -360,7 +365,8 @@ def ensemble(
     chunk_size: int | None = None,
 ) -> Ensemble:
     """Monte Carlo over the random base disturbances, as `spacearm ensemble`: `jobs` Rust
-    threads, or chunks of `chunk_size` runs on a `dask.distributed.Client`. Raises
+    threads, or chunks of `chunk_size` runs on a `dask.distributed.Client`. Without
+    `[[base.disturbance]]` the runs are identical (a `UserWarning`). Raises
     `ScenarioError`, `SimulationError`, `KeyboardInterrupt`."""
 
 def sweep(
