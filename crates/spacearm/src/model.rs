@@ -89,12 +89,15 @@ pub enum Method {
     Dopri5,
     /// Classical 4th-order Runge–Kutta, fixed step, cubic Hermite dense output.
     Rk4,
+    /// Radau IIA of order 5 (Hairer & Wanner's RADAU5), implicit, adaptive, for stiff problems
+    /// (stiff joints, LuGre bristles); Jacobian by finite differences.
+    Radau5,
 }
 
 impl Method {
     /// Every method, in the order the scenario reader lists them: one list drives the reader, its
     /// "expected one of" message and the resolved scenario.
-    pub const ALL: [Method; 3] = [Method::Dop853, Method::Dopri5, Method::Rk4];
+    pub const ALL: [Method; 4] = [Method::Dop853, Method::Dopri5, Method::Rk4, Method::Radau5];
 
     /// The method's name as written in scenario files.
     pub fn name(self) -> &'static str {
@@ -102,6 +105,7 @@ impl Method {
             Method::Dop853 => "dop853",
             Method::Dopri5 => "dopri5",
             Method::Rk4 => "rk4",
+            Method::Radau5 => "radau5",
         }
     }
 

@@ -250,3 +250,60 @@ fn integrator_failures_are_sim_errors() {
         other => panic!("expected TooManySteps, got {other:?}"),
     }
 }
+
+/// The Kepler problem as the `differential-equations` crate's ODE.
+struct KeplerOde;
+
+impl differential_equations::ode::ODE<f64, [f64; 4]> for KeplerOde {
+    fn diff(&self, t: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
+        kepler(t, y, dy);
+    }
+}
+
+/// End-point error, accepted and rejected steps of the crate's RADAU5 (spacearm's `radau5`) on
+/// one Kepler period with `steps` equal steps (h_initial = h_max = h; tolerances loose enough
+/// that no step is rejected, the Newton iteration converged to far below the error).
+fn kepler_radau5(steps: usize) -> (f64, usize, usize) {
+    use differential_equations::prelude::*;
+    let h = 2.0 * PI / steps as f64;
+    let y0 = kepler_exact(0.0);
+    let sol = IVP::ode(&KeplerOde, 0.0, 2.0 * PI, y0)
+        .method(
+            ImplicitRungeKutta::radau5()
+                .rtol(1e-2)
+                .atol(1e-2)
+                .h0(h)
+                .h_max(h)
+                .newton_tol(1e-10)
+                .max_newton_iter(50),
+        )
+        .solve()
+        .unwrap();
+    let (_, y) = sol.last().unwrap();
+    let exact = kepler_exact(2.0 * PI);
+    let err = y
+        .iter()
+        .zip(exact)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    (err, sol.steps.accepted, sol.steps.rejected)
+}
+
+#[test]
+fn radau5_converges_at_order_5() {
+    // Radau IIA with 3 stages has order 2s − 1 = 5 at the step points. Measured end-point
+    // errors: 3.3e-4, 1.0e-5, 3.2e-7, 1.0e-8 for 16, 32, 64, 128 steps per period (orders 5.00,
+    // 5.00, 5.00); no step rejected. (64 and 128 take one more step: the last lands on 2π by a
+    // sliver.)
+    let runs: Vec<(f64, usize, usize)> = [16, 32, 64, 128]
+        .iter()
+        .map(|&n| kepler_radau5(n))
+        .collect();
+    for (n, r) in [16, 32, 64, 128].iter().zip(&runs) {
+        assert_eq!(r.2, 0, "{n} steps: rejections in {runs:?}");
+        assert!(r.1 == *n || r.1 == n + 1, "{n} steps: {runs:?}");
+    }
+    for w in runs.windows(2) {
+        let order = (w[0].0 / w[1].0).log2();
+        assert!((order - 5.0).abs() < 0.3, "order {order} from {runs:?}");
+    }
+}

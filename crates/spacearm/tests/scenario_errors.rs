@@ -116,7 +116,7 @@ fn names_are_listed_from_one_list_per_enum() {
     let e = error("[solver]\nmethod = \"euler\"\n");
     assert!(
         e.message
-            .ends_with("expected one of \"dop853\", \"dopri5\", \"rk4\""),
+            .ends_with("expected one of \"dop853\", \"dopri5\", \"rk4\", \"radau5\""),
         "{e}"
     );
     let e = error(

@@ -1,5 +1,5 @@
 //! Integrating one event-free piece with the model's method: spacearm's own DOP853
-//! ([`crate::dop853`]), or DOPRI5 and RK4 from the `differential-equations` crate.
+//! ([`crate::dop853`]), or DOPRI5, RK4 and RADAU5 from the `differential-equations` crate.
 
 use std::ops::ControlFlow;
 
@@ -19,6 +19,10 @@ use super::rhs::Rhs;
 pub(super) struct Tolerances {
     pub(super) rtol: Vec<f64>,
     pub(super) atol: Vec<f64>,
+    /// RADAU5's relative tolerances: the model's on every component (it rescales each
+    /// component's pair by atol/rtol, so a zero rtol would be 0/0); the quadratures are still
+    /// out of error control through their huge atol.
+    pub(super) rtol_implicit: Vec<f64>,
 }
 
 impl Tolerances {
@@ -34,6 +38,7 @@ impl Tolerances {
             atol: (0..dim)
                 .map(|i| if i < n2 { model.solver.atol } else { 1e30 })
                 .collect(),
+            rtol_implicit: vec![model.solver.rtol; dim],
         }
     }
 }
@@ -72,6 +77,22 @@ pub(super) fn integrate<S: StateVec>(
         Method::Dopri5 => run(
             ExplicitRungeKutta::dopri5()
                 .rtol(tol.rtol.clone())
+                .atol(tol.atol.clone())
+                .h_max(s.step.min(len))
+                .max_steps(s.max_steps),
+            rhs,
+            ta,
+            tb,
+            y0,
+            grid,
+            (
+                s.max_steps,
+                "raise solver.max_steps or loosen the tolerances",
+            ),
+        ),
+        Method::Radau5 => run(
+            ImplicitRungeKutta::radau5()
+                .rtol(tol.rtol_implicit.clone())
                 .atol(tol.atol.clone())
                 .h_max(s.step.min(len))
                 .max_steps(s.max_steps),
@@ -146,9 +167,11 @@ where
                 message: format!("{other:?}"),
             },
         })?;
+    // a finite-difference Jacobian costs one evaluation per component
+    let dim = y0.as_ref().len();
     Ok(dop853::Stats {
         accepted: sol.steps.accepted,
         rejected: sol.steps.rejected,
-        evaluations: sol.evals.function,
+        evaluations: sol.evals.function + sol.evals.jacobian * dim,
     })
 }

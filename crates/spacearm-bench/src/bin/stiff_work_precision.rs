@@ -1,0 +1,87 @@
+//! Work-precision of the implicit RADAU5 against DOP853 on a non-stiff case (the paper's E1-I1)
+//! and a stiff one (`scenarios/examples/stiff-joints.toml`), as CSV.
+//!
+//! ```text
+//! cargo run --release -p spacearm-bench --bin stiff_work_precision [-- --repeats N]
+//! ```
+//!
+//! For each case and method, rtol = 1e-4, 1e-6, 1e-8, 1e-10 (atol = rtol·1e-3), one row:
+//!
+//! ```text
+//! case,method,rtol,error_m,rhs_evals,steps,time_s
+//! ```
+//!
+//! `error_m` is the largest ender-displacement error over the whole run against the case's
+//! reference (E1-I1: DOP853 at rtol 1e-13 with steps ≤ 1e-4 s, `spacearm_bench::reference`;
+//! stiff joints: RADAU5 at rtol 1e-12, checked in `tests/stiff.rs` against DOP853), `rhs_evals`
+//! the right-hand-side evaluations (RADAU5's finite-difference Jacobians included), `time_s`
+//! the median wall time of `N` runs (default 5). A setting that fails is reported on stderr.
+
+use std::process::ExitCode;
+
+use spacearm::{Method, Model, Simulation};
+use spacearm_bench as bench;
+
+/// The settings' relative tolerances.
+const RTOLS: [f64; 4] = [1e-4, 1e-6, 1e-8, 1e-10];
+
+/// `scenarios/examples/NAME.toml`.
+fn example(name: &str) -> Model {
+    let path = bench::paper_dir().join(format!("../examples/{name}.toml"));
+    spacearm::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The largest ender-displacement error of `sim` against `reference` over the whole run (m).
+fn error(sim: &Simulation, reference: &Simulation) -> f64 {
+    bench::ender_error(sim, reference, f64::INFINITY)
+}
+
+fn main() -> ExitCode {
+    let mut repeats = 5;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match (
+            a.as_str(),
+            args.next().and_then(|v| v.parse::<usize>().ok()),
+        ) {
+            ("--repeats", Some(n)) if n > 0 => repeats = n,
+            _ => {
+                eprintln!("usage: stiff_work_precision [--repeats N]");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let paper = bench::e1_i1(8.0);
+    let stiff = example("stiff-joints");
+    let stiff_reference = spacearm::simulate(&bench::with_tolerance(&stiff, Method::Radau5, 1e-12))
+        .expect("the stiff reference run succeeds");
+    let cases = [
+        ("E1-I1", bench::reference(&paper), paper),
+        ("stiff-joints", stiff_reference, stiff),
+    ];
+    println!("case,method,rtol,error_m,rhs_evals,steps,time_s");
+    for (name, reference, model) in &cases {
+        for method in [Method::Dop853, Method::Radau5] {
+            for rtol in RTOLS {
+                let m = bench::with_tolerance(model, method, rtol);
+                let sim = match spacearm::simulate(&m) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        eprintln!("{name} {} rtol={rtol:e}: {e}", method.name());
+                        continue;
+                    }
+                };
+                let times = bench::time_repeats(repeats, || spacearm::simulate(&m));
+                println!(
+                    "{name},{},{rtol:e},{:.3e},{},{},{:.4e}",
+                    method.name(),
+                    error(&sim, reference),
+                    sim.stats.function_evaluations,
+                    sim.stats.accepted_steps,
+                    bench::summarize(&times).median
+                );
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}
