@@ -20,7 +20,7 @@ pub fn generalized_jacobian<'py>(
     model: &Model,
     state: &SystemState,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let j = spacearm::free_base::generalized_jacobian_at(model, state).map_err(value_error)?;
+    let j = spacearm::momentum::generalized_jacobian_at(model, state).map_err(value_error)?;
     PyArray1::from_vec(py, j).reshape([3, model.n()])
 }
 

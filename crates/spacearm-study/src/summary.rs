@@ -160,7 +160,7 @@ pub struct ModeSummary {
     pub shape: Vec<f64>,
 }
 
-/// A rigid-body mode of a free base (see `spacearm::free_linear`).
+/// A rigid-body mode of a free base (see the core's `linearize/free.rs`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RigidModeSummary {
     /// `translation_x`, `translation_y` or `rotation`.

@@ -9,6 +9,7 @@
 //! derivative, so θ₀, ω_z, α_z (and v_W, a_W) stay consistent.
 
 use crate::disturbance::{Channel, Disturbance};
+use crate::loads::LoadPulse;
 use crate::tables::CubicSpline;
 
 /// The prescribed base motion.
@@ -259,5 +260,57 @@ mod tests {
             assert!(((p.angle - m.angle) / (2.0 * h) - c.rate).abs() < 1e-8);
             assert!(((p.rate - m.rate) / (2.0 * h) - c.alpha).abs() < 1e-7);
         }
+    }
+}
+
+/// Number of base coordinates (x_O, y_O, θ₀) ahead of the joint angles.
+pub const BASE_DOF: usize = 3;
+
+/// A free-floating base (`[base] free = true`): the spacecraft body, its initial rate, its
+/// attitude controller and its thrusters. Its initial velocity is `BaseMotion::velocity` (the
+/// velocity of O at t = 0, world frame); at t = 0, O is at the world origin and θ₀ = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeBase {
+    /// m_B (kg), > 0.
+    pub mass: f64,
+    /// I_B (kg·m²) about the base's centre of mass, > 0.
+    pub inertia: f64,
+    /// The mount point O (joint 1) relative to the base's centre of mass, base frame (m).
+    pub mount: [f64; 2],
+    /// ω(0), the base's angular rate at t = 0 (rad/s).
+    pub rate: f64,
+    /// A PD attitude controller, if any.
+    pub attitude: Option<Attitude>,
+    /// Force/moment pulses on the base's centre of mass (thrusters); the force in the world
+    /// frame, active on [start, start + duration) like the ender pulses.
+    pub loads: Vec<LoadPulse>,
+}
+
+/// A PD attitude controller: the torque τ = −k_p (θ₀ − θ_target) − k_d ω on the base body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attitude {
+    /// k_p (N·m/rad), ≥ 0.
+    pub kp: f64,
+    /// k_d (N·m·s/rad), ≥ 0.
+    pub kd: f64,
+    /// θ_target (rad).
+    pub target: f64,
+}
+
+impl Attitude {
+    /// The control torque at base angle `angle` (rad) and rate `rate` (rad/s) (N·m).
+    #[inline]
+    pub fn torque(&self, angle: f64, rate: f64) -> f64 {
+        -self.kp * (angle - self.target) - self.kd * rate
+    }
+}
+
+impl FreeBase {
+    /// The base's centre of mass relative to O at base angle `angle`: −R(θ₀)·mount (m, world).
+    #[inline]
+    pub fn com_from_origin(&self, angle: f64) -> [f64; 2] {
+        let (s, c) = angle.sin_cos();
+        let [mx, my] = self.mount;
+        [-(c * mx - s * my), -(s * mx + c * my)]
     }
 }

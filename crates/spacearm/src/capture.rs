@@ -118,7 +118,7 @@ pub struct FreeCaptureImpulse {
 /// state, the kinematics and `d.free.mass_matrix` before the capture; `d.bodies` is unchanged.
 pub fn plastic_capture_free(d: &Data, target: &Capture) -> FreeCaptureImpulse {
     let n = d.n;
-    let dim = n + crate::free_base::BASE_DOF;
+    let dim = n + crate::base::BASE_DOF;
     let vt = target.velocity.unwrap_or([0.0; 2]);
     let xt = d.bodies[n - 1].length + target.offset;
     let pt = kinematics::point_on_last_link_w(d, xt);
@@ -143,7 +143,7 @@ pub fn plastic_capture_free(d: &Data, target: &Capture) -> FreeCaptureImpulse {
     ];
     // rhs = M⁻ q̇⁻ + J_tᵀ p_t ;  M⁺ = M⁻ + J_tᵀ M_t J_t
     let mut qd = vec![0.0; dim];
-    crate::free_base::generalized_velocity(d, &mut qd);
+    d.generalized_velocity(&mut qd);
     let m = &d.free.mass_matrix;
     let mut rhs = vec![0.0; dim];
     let mut mplus = m.clone();

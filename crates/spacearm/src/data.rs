@@ -77,7 +77,7 @@ pub struct Data {
     /// θ₀, ω_z, α_z, a_W, v_W at `t`; written by [`crate::forward`] from the model's base motion
     /// (stages 2–6 alone, [`crate::dynamics::forward_with_base`], read whatever it holds). For a
     /// free base, θ₀, ω_z and v_W are part of the state (written by the simulator) and α_z, a_W
-    /// are solved for by [`crate::free_base::forward`].
+    /// are solved for by [`crate::dynamics::free_base::forward`].
     pub base: BaseState,
 
     // ---- stage 2, kinematics: written by `dynamics::kinematics` ----
@@ -140,7 +140,7 @@ pub struct Data {
     pub tau_inverse: Vec<f64>,
 
     // ---- the free base (D = N + 3 coordinates (x_O, y_O, θ₀, θ)); unused for a prescribed base ----
-    /// The free base's stages, written by [`crate::free_base::forward`].
+    /// The free base's stages, written by [`crate::dynamics::free_base::forward`].
     pub free: FreeData,
 
     // ---- scratch of the recursive Newton–Euler pass (N each; written and read by it only) ----
@@ -151,9 +151,9 @@ pub struct Data {
     pub(crate) rnea_force_o: [f64; 2],
 }
 
-/// The stages of a free base ([`crate::free_base`]), in generalized coordinates
+/// The stages of a free base ([`crate::dynamics::free_base`]), in generalized coordinates
 /// q = (x_O, y_O, θ₀, θ₁ … θ_N), D = N + 3. Every field is written by
-/// [`crate::free_base::forward`] (its stage in brackets).
+/// [`crate::dynamics::free_base::forward`] (its stage in brackets).
 #[derive(Debug, Clone)]
 pub struct FreeData {
     /// p_CB (2, m): the base's centre of mass relative to O, world (stage 2).
@@ -180,7 +180,7 @@ pub struct FreeData {
 impl FreeData {
     /// Buffers for N links.
     pub fn new(n: usize) -> FreeData {
-        let dim = n + crate::free_base::BASE_DOF;
+        let dim = n + crate::base::BASE_DOF;
         FreeData {
             com_w: [0.0; 2],
             hbar: vec![[0.0; 2]; n],
@@ -196,6 +196,16 @@ impl FreeData {
 }
 
 impl Data {
+    /// The generalized velocity of a free base's state, q̇ = (v_O, ω, θ̇) (N + 3 values), into
+    /// `out`.
+    pub fn generalized_velocity(&self, out: &mut [f64]) {
+        use crate::base::BASE_DOF;
+        out[0] = self.base.velocity_w[0];
+        out[1] = self.base.velocity_w[1];
+        out[2] = self.base.rate;
+        out[BASE_DOF..BASE_DOF + self.n].copy_from_slice(&self.v);
+    }
+
     /// A workspace for `model` at t = 0 in its initial state (θ(0), θ̇(0); for a free base also
     /// O at the origin, θ₀ = 0, v_O and ω at their initial values), with the links as given (no
     /// target captured yet) and no load.

@@ -14,7 +14,7 @@
 //! θ̇ᵀ(τ_load + τ_base + τ_drive + τ_friction), holds because θ̇ᵀ(½Ṁθ̇ + τ_coriolis) = 0 (a test checks
 //! both at random states).
 //!
-//! For a free base ([`crate::free_base`]) T is the whole system's kinetic energy in the inertial
+//! For a free base ([`crate::dynamics::free_base`]) T is the whole system's kinetic energy in the inertial
 //! frame, ½ q̇ᵀ M q̇, W_load the ender loads' work in that frame and W_base the work of the base's
 //! actuators (thrusters, force and torque disturbances, attitude control), W_drive the joint
 //! drives' work θ̇ᵀτ_drive as for a prescribed base; the same balance holds
@@ -47,11 +47,11 @@ pub fn spring_energy(model: &Model, d: &Data) -> f64 {
 }
 
 /// The kinetic energy of the balance (J): T_rel for a prescribed base, the whole system's in the
-/// inertial frame, ½ q̇ᵀ M q̇, for a free one ([`crate::free_base::kinetic_energy`]), from a
+/// inertial frame, ½ q̇ᵀ M q̇, for a free one ([`crate::dynamics::free_base::kinetic_energy`]), from a
 /// [`crate::forward`] evaluation.
 pub fn kinetic_energy_of(model: &Model, d: &Data) -> f64 {
     if model.free_base.is_some() {
-        crate::free_base::kinetic_energy(d)
+        crate::dynamics::free_base::kinetic_energy(d)
     } else {
         kinetic_energy(d)
     }

@@ -7,8 +7,8 @@
 //! parameter. State and intermediate results live in [`crate::Data`].
 
 use crate::base::BaseMotion;
+use crate::base::FreeBase;
 use crate::drive::Drive;
-use crate::free_base::FreeBase;
 use crate::friction::Friction;
 use crate::loads::Load;
 
@@ -224,7 +224,7 @@ impl Model {
     pub fn dof(&self) -> usize {
         self.n()
             + if self.free_base.is_some() {
-                crate::free_base::BASE_DOF
+                crate::base::BASE_DOF
             } else {
                 0
             }

@@ -64,7 +64,7 @@ pub struct ModalAnalysis {
     pub poles: Vec<Complex<f64>>,
     /// The modes, by increasing undamped frequency (for a free base: the flexible modes).
     pub modes: Vec<Mode>,
-    /// A free base's rigid-body modes (0 Hz, [`crate::free_linear`]); empty for a prescribed base.
+    /// A free base's rigid-body modes (0 Hz, the free base's linear model (`linearize/free.rs`)); empty for a prescribed base.
     pub rigid_modes: Vec<RigidMode>,
     /// The coordinates of the modes' shapes (`theta{i}`; a free base with attitude control
     /// `base_angle` first).

@@ -101,7 +101,7 @@ pub fn centre_of_mass(model: &Model, d: &Data) -> ([f64; 2], f64) {
 }
 
 /// A state of the system given by its parts (for [`at_state`] and
-/// [`crate::free_base::generalized_jacobian_at`]): SI units, world frame.
+/// [`generalized_jacobian_at`]): SI units, world frame.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SystemState {
     /// r_O, O's position (m).
@@ -182,4 +182,18 @@ pub(crate) fn data_at(model: &Model, s: &SystemState) -> Result<Data, StateError
 /// the arm moving on a base with that velocity and rate).
 pub fn at_state(model: &Model, s: &SystemState) -> Result<Momentum, StateError> {
     Ok(momentum(model, &data_at(model, s)?))
+}
+
+/// J* (3×N, row-major: rows v_x, v_y of the ender and Ω_N) of a free base at the base angle and
+/// joint angles of `s` (its velocities and position do not enter); see
+/// [`crate::dynamics::free_base::generalized_jacobian`].
+pub fn generalized_jacobian_at(model: &Model, s: &SystemState) -> Result<Vec<f64>, StateError> {
+    let fb = model.free_base.as_ref().ok_or(StateError::NotFree)?;
+    let mut d = data_at(model, s)?;
+    d.free.com_w = fb.com_from_origin(d.base.angle);
+    crate::inertia::mass_matrix(model, &mut d);
+    crate::dynamics::free_base::mass_matrix(model, &mut d);
+    let mut out = vec![0.0; 3 * d.n];
+    crate::dynamics::free_base::generalized_jacobian(&d, &mut out);
+    Ok(out)
 }

@@ -73,6 +73,38 @@ pub fn parse_csv(
             format!("no header line: expected the column names {expected} on the first line"),
         ));
     };
+    let position = header_positions(header_line, header, columns, &err)?;
+    // the rows: one finite number per column, time strictly increasing
+    let mut out: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
+    let mut rows = 0;
+    let mut last_line = header_line;
+    for (line, text) in lines {
+        read_row(line, text, &position, columns, &mut out, &err)?;
+        rows += 1;
+        last_line = line;
+    }
+    if rows < min_rows {
+        return Err(err(
+            last_line,
+            0,
+            format!("{rows} rows; the table needs at least {min_rows}"),
+        ));
+    }
+    Ok(out)
+}
+
+/// An error at a line and character column of the table's file (see [`parse_csv`]).
+type Located<'a> = dyn Fn(usize, usize, String) -> TableError + 'a;
+
+/// The header at line `header_line`: the field index of each of `columns`, each named exactly
+/// once and nothing else named.
+fn header_positions(
+    header_line: usize,
+    header: &str,
+    columns: &[&str],
+    err: &Located<'_>,
+) -> Result<Vec<usize>, TableError> {
+    let expected = columns.join(", ");
     let fields = split_fields(header);
     let mut position = vec![usize::MAX; columns.len()];
     for (k, (col, name)) in fields.iter().enumerate() {
@@ -104,69 +136,68 @@ pub fn parse_csv(
             ),
         ));
     }
-    // the rows: one finite number per column, time strictly increasing
-    let mut out: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
-    let mut rows = 0;
-    let mut last_line = header_line;
-    for (line, text) in lines {
-        let fields = split_fields(text);
-        if fields.len() != position.len() {
-            let column = fields.get(position.len()).map_or(0, |f| f.0);
+    Ok(position)
+}
+
+/// One row at line `line`: a finite number per column (at the header's `position`s), the time
+/// (column 0) after the previous row's, pushed onto `out`.
+fn read_row(
+    line: usize,
+    text: &str,
+    position: &[usize],
+    columns: &[&str],
+    out: &mut [Vec<f64>],
+    err: &Located<'_>,
+) -> Result<(), TableError> {
+    let fields = split_fields(text);
+    if fields.len() != position.len() {
+        let column = fields.get(position.len()).map_or(0, |f| f.0);
+        return Err(err(
+            line,
+            column,
+            format!(
+                "{} fields, expected {} ({})",
+                fields.len(),
+                position.len(),
+                columns.join(", ")
+            ),
+        ));
+    }
+    for (j, &k) in position.iter().enumerate() {
+        let (col, field) = fields[k];
+        let x: f64 = field.parse().map_err(|_| {
+            err(
+                line,
+                col,
+                format!("column \"{}\": not a number: \"{field}\"", columns[j]),
+            )
+        })?;
+        if !x.is_finite() {
             return Err(err(
                 line,
-                column,
+                col,
                 format!(
-                    "{} fields, expected {} ({expected})",
-                    fields.len(),
-                    position.len()
+                    "column \"{}\": must be a finite number, got {field}",
+                    columns[j]
                 ),
             ));
         }
-        for (j, &k) in position.iter().enumerate() {
-            let (col, field) = fields[k];
-            let x: f64 = field.parse().map_err(|_| {
-                err(
-                    line,
-                    col,
-                    format!("column \"{}\": not a number: \"{field}\"", columns[j]),
-                )
-            })?;
-            if !x.is_finite() {
-                return Err(err(
-                    line,
-                    col,
-                    format!(
-                        "column \"{}\": must be a finite number, got {field}",
-                        columns[j]
-                    ),
-                ));
-            }
-            if j == 0
-                && let Some(&prev) = out[0].last()
-                && x <= prev
-            {
-                return Err(err(
-                    line,
-                    col,
-                    format!(
-                        "column \"{}\": times must increase strictly, got {x} after {prev}",
-                        columns[0]
-                    ),
-                ));
-            }
-            out[j].push(x);
+        if j == 0
+            && let Some(&prev) = out[0].last()
+            && x <= prev
+        {
+            return Err(err(
+                line,
+                col,
+                format!(
+                    "column \"{}\": times must increase strictly, got {x} after {prev}",
+                    columns[0]
+                ),
+            ));
         }
-        rows += 1;
-        last_line = line;
+        out[j].push(x);
     }
-    if rows < min_rows {
-        return Err(err(
-            last_line,
-            0,
-            format!("{rows} rows; the table needs at least {min_rows}"),
-        ));
-    }
-    Ok(out)
+    Ok(())
 }
 
 /// The fields of one CSV line with the 1-based character column where each starts (after the

@@ -222,7 +222,7 @@ fn free_base_dynamics_match_pinocchio_for_random_states() {
         };
         assert_eq!(momentum::at_state(&model, &state).unwrap(), p);
         assert_eq!(
-            free_base::generalized_jacobian_at(&model, &state).unwrap(),
+            spacearm::momentum::generalized_jacobian_at(&model, &state).unwrap(),
             jstar
         );
         let pe = vecf(&s["ender_position"]);

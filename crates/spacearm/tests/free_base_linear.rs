@@ -1,4 +1,4 @@
-//! The linear model of a free base (`spacearm::free_linear`): its matrices against finite
+//! The linear model of a free base (`crates/spacearm/src/linearize/free.rs`): its matrices against finite
 //! differences of the nonlinear free-base dynamics, the flexible modes above the prescribed
 //! base's and converging to them for a heavy base, the rigid-body modes, and the frequency
 //! response inputs.

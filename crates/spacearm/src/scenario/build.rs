@@ -3,10 +3,10 @@
 //! of the wrong size, tables that must come together). The numbers themselves are checked once,
 //! by [`Model::validate`], which [`Model::new`] calls last.
 
+use crate::base::{Attitude, FreeBase};
 use crate::base::{BaseMotion, BaseRotation, MotionTable};
 use crate::checks::{positive, quoted};
 use crate::error::ModelError;
-use crate::free_base::{Attitude, FreeBase};
 use crate::friction::Friction;
 use crate::loads::{Load, LoadPulse, LoadTable, PulseShape};
 use crate::model::{Analysis, Capture, Joint, Link, Method, Model, Solver};

@@ -1,9 +1,9 @@
 //! [`ModelBuilder`]: a validated model from Rust values, through the same defaults and checks as
 //! a scenario file (it fills a [`Scenario`] and calls [`Model::new`]).
 
+use crate::base::FreeBase;
 use crate::base::{BaseMotion, BaseRotation};
 use crate::error::ModelError;
-use crate::free_base::FreeBase;
 use crate::loads::Load;
 use crate::model::{Capture, Joint, Link, Method, Model};
 

@@ -50,40 +50,7 @@ pub(super) fn drive(key: &str, d: &DriveSpec) -> Result<Drive, ModelError> {
     };
     match model {
         DriveModel::Pd => {
-            let reference = match (d.target, &d.profile) {
-                (Some(x), None) => Reference::Target(x),
-                (None, Some(p)) => {
-                    let name = p.shape.as_deref().unwrap_or(ProfileShape::Quintic.name());
-                    let shape = ProfileShape::from_name(name).ok_or_else(|| {
-                        ModelError::invalid(
-                            format!("{key}.profile.shape"),
-                            format!(
-                                "unknown profile shape \"{name}\"; expected one of {}",
-                                quoted(ProfileShape::ALL.map(ProfileShape::name))
-                            ),
-                        )
-                    })?;
-                    Reference::Profile {
-                        shape,
-                        from: p.from,
-                        to: p.to,
-                        start: p.start,
-                        duration: p.duration,
-                    }
-                }
-                (Some(_), Some(_)) => {
-                    return Err(ModelError::invalid(
-                        format!("{key}.target"),
-                        "`target` and [joint.drive.profile] are exclusive: give a constant target or a profile",
-                    ));
-                }
-                (None, None) => {
-                    return Err(ModelError::invalid(
-                        format!("{key}.target"),
-                        "missing: a \"pd\" drive needs a reference: `target` (rad) or a [joint.drive.profile] table",
-                    ));
-                }
-            };
+            let reference = reference(key, d)?;
             Ok(Drive::Pd {
                 kp: d.kp.ok_or_else(|| missing("kp"))?,
                 kd: d.kd.unwrap_or(0.0),
@@ -100,4 +67,44 @@ pub(super) fn drive(key: &str, d: &DriveSpec) -> Result<Drive, ModelError> {
             }))
         }
     }
+}
+
+/// The reference of a `"pd"` drive: `target` (a constant) or `[joint.drive.profile]`, exactly
+/// one of them.
+fn reference(key: &str, d: &DriveSpec) -> Result<Reference, ModelError> {
+    let reference = match (d.target, &d.profile) {
+        (Some(x), None) => Reference::Target(x),
+        (None, Some(p)) => {
+            let name = p.shape.as_deref().unwrap_or(ProfileShape::Quintic.name());
+            let shape = ProfileShape::from_name(name).ok_or_else(|| {
+                ModelError::invalid(
+                    format!("{key}.profile.shape"),
+                    format!(
+                        "unknown profile shape \"{name}\"; expected one of {}",
+                        quoted(ProfileShape::ALL.map(ProfileShape::name))
+                    ),
+                )
+            })?;
+            Reference::Profile {
+                shape,
+                from: p.from,
+                to: p.to,
+                start: p.start,
+                duration: p.duration,
+            }
+        }
+        (Some(_), Some(_)) => {
+            return Err(ModelError::invalid(
+                format!("{key}.target"),
+                "`target` and [joint.drive.profile] are exclusive: give a constant target or a profile",
+            ));
+        }
+        (None, None) => {
+            return Err(ModelError::invalid(
+                format!("{key}.target"),
+                "missing: a \"pd\" drive needs a reference: `target` (rad) or a [joint.drive.profile] table",
+            ));
+        }
+    };
+    Ok(reference)
 }

@@ -3,9 +3,9 @@
 //! not given), so that the resolved file reproduces the same model.
 
 use crate::base::BaseMotion;
+use crate::base::FreeBase;
 use crate::disturbance::{Disturbance, Spectrum};
 use crate::drive::{Drive, Reference};
-use crate::free_base::FreeBase;
 use crate::friction::Friction;
 use crate::loads::{Load, LoadPulse};
 use crate::model::{Analysis, Capture, Joint, Link, Model, Solver};

@@ -12,7 +12,7 @@
 //! one event (the first): the times of two tables that should coincide rarely do to the last bit.
 //!
 //! The integrated state is y = (θ, θ̇, W_load, W_base, W_drive, D_friction) (for a free base
-//! (q, q̇, …) with q = (x_O, y_O, θ₀, θ), [`crate::free_base`]): the last four are the work of
+//! (q, q̇, …) with q = (x_O, y_O, θ₀, θ), [`crate::dynamics::free_base`]): the last four are the work of
 //! the ender loads, of the base's inertial forces (a free base: of its actuators) and of the
 //! joint drives, and the energy dissipated by friction, integrated alongside the motion (with
 //! tolerances that let them not influence the step size) for the energy balance. Without energy

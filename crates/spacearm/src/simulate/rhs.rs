@@ -10,8 +10,8 @@ use differential_equations::prelude::*;
 
 use crate::data::Data;
 use crate::dynamics::forward;
+use crate::dynamics::free_base::{self, BASE_DOF};
 use crate::error::SimError;
-use crate::free_base::{self, BASE_DOF};
 use crate::model::Model;
 use crate::state::StateVec;
 

@@ -8,7 +8,7 @@
 //!
 //! # Rigid and elastic coordinates
 //!
-//! Linearized, the free base's equations (`crate::free_base`) are
+//! Linearized, the free base's equations (`crate::dynamics::free_base`) are
 //! M δq̈ + C δq̇ + K δq = G u with q = (x_O, y_O, θ₀, θ), M the D×D mass matrix at rest,
 //! K = diag(0, 0, k_p, kᵢ), C = diag(0, 0, k_d, cᵢ) (friction by the [`Linearization`] rule).
 //! The translation (x_O, y_O), and the rotation θ₀ when there is no attitude control, meet no
@@ -43,12 +43,13 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::free_base::{self, BASE_DOF};
+use crate::data::Data;
+use crate::dynamics::free_base::{self, BASE_DOF};
 use crate::linearize::{
     Attached, Input, LinearModel, Linearization, LinearizeError, RigidMode, links_of, rest_angles,
     rest_data,
 };
-use crate::model::Model;
+use crate::model::{Link, Model};
 
 /// Linearize a free base's `model` about rest (module docs); for a prescribed base, see
 /// [`crate::linearize::linearize`].
@@ -86,8 +87,40 @@ pub fn linearize(
         .into_iter()
         .chain(model.joints.iter().map(|j| rule.damping(&j.friction)))
         .collect();
+    let g = input_matrix(model, &mut d);
 
-    // G (D×6), the columns of Input::FREE
+    // rigid r and elastic e coordinates: the rigid ones eliminated
+    let rigid: Vec<usize> = if fb.attitude.is_some() {
+        vec![0, 1]
+    } else {
+        vec![0, 1, 2]
+    };
+    let r = reduce(&m_full, &g, &rigid, &k_full, &c_full)?;
+    let (a, b) = state_space(&r)?;
+    let out = outputs(model, &links, &rest, r.elastic.len());
+    let ni = Input::FREE.len();
+    Ok(LinearModel {
+        linearization: rule,
+        state: out.coordinates.into_iter().chain(out.rates).collect(),
+        inputs: Input::FREE.to_vec(),
+        d: DMatrix::zeros(out.names.len(), ni),
+        outputs: out.names,
+        a,
+        b,
+        c: out.c,
+        mass: r.mass,
+        stiffness: r.stiffness,
+        damping: r.damping,
+        input_forces: r.forces,
+        rigid_modes: rigid_modes(model, &links, &rest, angle),
+    })
+}
+
+/// G (D×6): the generalized forces of unit inputs, the columns of [`Input::FREE`]; the load
+/// columns from [`crate::dynamics::load_torque`] at the kinematics of `d`.
+fn input_matrix(model: &Model, d: &mut Data) -> DMatrix<f64> {
+    let n = d.n;
+    let dim = n + BASE_DOF;
     let mut g = DMatrix::zeros(dim, Input::FREE.len());
     let p = d.free.com_w;
     for (col, input) in Input::FREE.into_iter().enumerate() {
@@ -101,7 +134,7 @@ pub fn linearize(
                     Input::LoadForceY => ([0.0, 1.0], 0.0),
                     _ => ([0.0, 0.0], 1.0),
                 };
-                crate::dynamics::load_torque(model, &mut d);
+                crate::dynamics::load_torque(model, d);
                 [d.force_w[0], d.force_w[1], d.tau_load[0]]
                     .into_iter()
                     .chain(d.tau_load.iter().copied())
@@ -112,41 +145,69 @@ pub fn linearize(
             g[(i, col)] = x;
         }
     }
+    g
+}
 
-    // rigid r and elastic e coordinates
-    let rigid: Vec<usize> = if fb.attitude.is_some() {
-        vec![0, 1]
-    } else {
-        vec![0, 1, 2]
-    };
-    let elastic: Vec<usize> = (0..dim).filter(|i| !rigid.contains(i)).collect();
+/// The equations of the elastic coordinates with the rigid ones eliminated.
+struct Reduced {
+    /// The elastic coordinates' indices in q.
+    elastic: Vec<usize>,
+    /// M_red = M_ee − M_er M_rr⁻¹ M_re.
+    mass: DMatrix<f64>,
+    /// K and C on the elastic coordinates (diagonal).
+    stiffness: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    /// G_red = G_e − M_er M_rr⁻¹ G_r.
+    forces: DMatrix<f64>,
+}
+
+/// Eliminate the `rigid` coordinates of M q̈ + C q̇ + K q = G u (K, C diagonal: `k`, `c`).
+fn reduce(
+    m_full: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    rigid: &[usize],
+    k: &[f64],
+    c: &[f64],
+) -> Result<Reduced, LinearizeError> {
+    let elastic: Vec<usize> = (0..m_full.nrows()).filter(|i| !rigid.contains(i)).collect();
     let pick = |m: &DMatrix<f64>, rows: &[usize], cols: &[usize]| {
         DMatrix::from_fn(rows.len(), cols.len(), |i, j| m[(rows[i], cols[j])])
     };
     let all: Vec<usize> = (0..Input::FREE.len()).collect();
-    let m_rr = pick(&m_full, &rigid, &rigid);
-    let m_re = pick(&m_full, &rigid, &elastic);
-    let m_ee = pick(&m_full, &elastic, &elastic);
-    let (g_r, g_e) = (pick(&g, &rigid, &all), pick(&g, &elastic, &all));
+    let m_rr = pick(m_full, rigid, rigid);
+    let m_re = pick(m_full, rigid, &elastic);
+    let m_ee = pick(m_full, &elastic, &elastic);
+    let (g_r, g_e) = (pick(g, rigid, &all), pick(g, &elastic, &all));
     // M_red = M_ee − M_er M_rr⁻¹ M_re, G_red = G_e − M_er M_rr⁻¹ G_r
     let rr = m_rr.cholesky().ok_or(LinearizeError::SingularMassMatrix)?;
     let mass = &m_ee - m_re.transpose() * rr.solve(&m_re);
-    let g_red = &g_e - m_re.transpose() * rr.solve(&g_r);
+    let forces = &g_e - m_re.transpose() * rr.solve(&g_r);
     let ne = elastic.len();
     let diag = |v: &[f64]| {
         DMatrix::from_diagonal(&DVector::from_iterator(ne, elastic.iter().map(|&i| v[i])))
     };
-    let (stiffness, damping) = (diag(&k_full), diag(&c_full));
+    let (stiffness, damping) = (diag(k), diag(c));
+    Ok(Reduced {
+        elastic,
+        mass,
+        stiffness,
+        damping,
+        forces,
+    })
+}
 
-    // A = [[0, I], [−M⁻¹K, −M⁻¹C]],  B = [[0], [M⁻¹G]]
-    let chol = mass
+/// A = [[0, I], [−M⁻¹K, −M⁻¹C]],  B = [[0], [M⁻¹G]] of the reduced equations.
+fn state_space(r: &Reduced) -> Result<(DMatrix<f64>, DMatrix<f64>), LinearizeError> {
+    let ne = r.elastic.len();
+    let chol = r
+        .mass
         .clone()
         .cholesky()
         .ok_or(LinearizeError::SingularMassMatrix)?;
     let (mk, mc, mg) = (
-        chol.solve(&stiffness),
-        chol.solve(&damping),
-        chol.solve(&g_red),
+        chol.solve(&r.stiffness),
+        chol.solve(&r.damping),
+        chol.solve(&r.forces),
     );
     let ni = Input::FREE.len();
     let mut a = DMatrix::zeros(2 * ne, 2 * ne);
@@ -155,20 +216,33 @@ pub fn linearize(
     a.view_mut((ne, ne), (ne, ne)).copy_from(&(-mc));
     let mut b = DMatrix::zeros(2 * ne, ni);
     b.view_mut((ne, 0), (ne, ni)).copy_from(&mg);
+    Ok((a, b))
+}
 
-    // y = (θ₀ if elastic, δθ, J_E,base δθ): the ender Jacobian in the base frame (θ₀ = 0)
-    let mut db = rest_data(model, &links, &rest);
+/// The names of the state's coordinates and rates, and the outputs with their matrix C.
+struct Outputs {
+    coordinates: Vec<String>,
+    rates: Vec<String>,
+    names: Vec<String>,
+    c: DMatrix<f64>,
+}
+
+/// y = (θ₀ if elastic, δθ, J_E,base δθ) for `ne` elastic coordinates: the ender Jacobian in
+/// the base frame (θ₀ = 0).
+fn outputs(model: &Model, links: &[Link], rest: &[f64], ne: usize) -> Outputs {
+    let n = links.len();
+    let mut db = rest_data(model, links, rest);
     crate::dynamics::kinematics(model, &mut db);
     let mut jac = vec![0.0; 2 * n];
     crate::kinematics::ender_jacobian_world(&db, &mut jac);
     let joint0 = ne - n;
-    let outputs: Vec<String> = (joint0 == 1)
+    let names: Vec<String> = (joint0 == 1)
         .then(|| "base_angle".to_string())
         .into_iter()
         .chain((1..=n).map(|i| format!("theta{i}")))
         .chain(["ender_dx".to_string(), "ender_dy".to_string()])
         .collect();
-    let mut c = DMatrix::zeros(outputs.len(), 2 * ne);
+    let mut c = DMatrix::zeros(names.len(), 2 * ne);
     c.view_mut((0, 0), (ne, ne)).fill_with_identity();
     for j in 0..n {
         c[(ne, joint0 + j)] = jac[j];
@@ -184,15 +258,25 @@ pub fn linearize(
         .into_iter()
         .chain((1..=n).map(|i| format!("theta{i}_dot")))
         .collect();
+    Outputs {
+        coordinates,
+        rates,
+        names,
+        c,
+    }
+}
 
-    // the rigid-body modes: O translates; the rigid system turns about its centre of mass
+/// The rigid-body modes at base angle `angle`: O translates; without attitude control the
+/// rigid system also turns about its centre of mass.
+fn rigid_modes(model: &Model, links: &[Link], rest: &[f64], angle: f64) -> Vec<RigidMode> {
+    let dim = links.len() + BASE_DOF;
     let (centre, _) = {
-        let mut dc = rest_data(model, &links, &rest);
+        let mut dc = rest_data(model, links, rest);
         dc.base.angle = angle;
         crate::dynamics::kinematics(model, &mut dc);
         crate::momentum::centre_of_mass(model, &dc)
     };
-    let mut rigid_modes = vec![
+    let mut modes = vec![
         RigidMode {
             name: "translation_x",
             shape: vec_with(dim, &[(0, 1.0)]),
@@ -202,31 +286,20 @@ pub fn linearize(
             shape: vec_with(dim, &[(1, 1.0)]),
         },
     ];
-    if fb.attitude.is_none() {
+    if model
+        .free_base
+        .as_ref()
+        .is_some_and(|fb| fb.attitude.is_none())
+    {
         // δO = δθ₀ ẑ × (O − c), O at the origin
         let s = vec_with(dim, &[(0, centre[1]), (1, -centre[0]), (2, 1.0)]);
         let norm = s.iter().map(|x| x * x).sum::<f64>().sqrt();
-        rigid_modes.push(RigidMode {
+        modes.push(RigidMode {
             name: "rotation",
             shape: s.iter().map(|x| x / norm).collect(),
         });
     }
-
-    Ok(LinearModel {
-        linearization: rule,
-        state: coordinates.into_iter().chain(rates).collect(),
-        inputs: Input::FREE.to_vec(),
-        d: DMatrix::zeros(outputs.len(), ni),
-        outputs,
-        a,
-        b,
-        c,
-        mass,
-        stiffness,
-        damping,
-        input_forces: g_red,
-        rigid_modes,
-    })
+    modes
 }
 
 /// A vector of length `len`, zero but for `entries` (index, value).

@@ -42,6 +42,8 @@
 //! part alone (`viscous`), or its describing function at a joint-rate amplitude (`equivalent`,
 //! see [`crate::describing`]).
 
+mod free;
+
 use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
@@ -173,7 +175,7 @@ impl Input {
     ];
 
     /// The inputs of a free base, in the order of the columns of B
-    /// ([`crate::free_linear`]).
+    /// (`linearize/free.rs`).
     pub const FREE: [Input; 6] = [
         Input::BaseForceX,
         Input::BaseForceY,
@@ -262,7 +264,7 @@ pub struct LinearModel {
     /// D (outputs × 6), zero.
     pub d: DMatrix<f64>,
     /// The mass matrix of the coordinates (n×n): M(θ_rest) (kg·m²); for a free base the
-    /// reduced M_red with the rigid coordinates eliminated ([`crate::free_linear`]).
+    /// reduced M_red with the rigid coordinates eliminated (`linearize/free.rs`).
     pub mass: DMatrix<f64>,
     /// K (n×n, N·m/rad).
     pub stiffness: DMatrix<f64>,
@@ -273,7 +275,7 @@ pub struct LinearModel {
     /// base).
     pub input_forces: DMatrix<f64>,
     /// A free base's rigid-body modes (0 Hz), eliminated from the model through their momentum
-    /// ([`crate::free_linear`]); empty for a prescribed base.
+    /// (`linearize/free.rs`); empty for a prescribed base.
     pub rigid_modes: Vec<RigidMode>,
 }
 
@@ -353,7 +355,7 @@ fn input_forces(model: &Model, d: &mut Data) -> DMatrix<f64> {
                 crate::dynamics::load_torque(model, d);
                 d.tau_load.clone()
             }
-            // a free base's inputs (crate::free_linear): not among Input::ALL
+            // a free base's inputs (linearize/free.rs): not among Input::ALL
             Input::BaseForceX | Input::BaseForceY | Input::BaseTorque => vec![0.0; n],
         };
         for i in 0..n {
@@ -373,7 +375,7 @@ pub fn linearize(
 ) -> Result<LinearModel, LinearizeError> {
     rule.validate()?;
     if model.is_free() {
-        return crate::free_linear::linearize(model, rule, attached);
+        return free::linearize(model, rule, attached);
     }
     let links = links_of(model, attached)?;
     let n = links.len();

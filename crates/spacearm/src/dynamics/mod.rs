@@ -41,6 +41,8 @@
 //! ([`ender_jacobian_world`], [`point_jacobian_world`]), merging a captured target into the last
 //! link ([`attach`]) and the impulse of a plastic capture ([`plastic_capture`]).
 
+pub mod free_base;
+
 use crate::data::Data;
 use crate::error::SimError;
 use crate::model::Model;
@@ -232,10 +234,10 @@ fn total(d: &Data, i: usize) -> f64 {
 /// model at a finite state) or θ̈ is not finite.
 ///
 /// With a free base (`model.free_base`) the base coordinates are part of the state and this is
-/// [`crate::free_base::forward`].
+/// [`crate::dynamics::free_base::forward`].
 pub fn forward(model: &Model, d: &mut Data) -> Result<(), SimError> {
     if model.free_base.is_some() {
-        return crate::free_base::forward(model, d);
+        return crate::dynamics::free_base::forward(model, d);
     }
     // 1. base motion and ender load at t
     d.base = model.base.state(d.t);

@@ -65,60 +65,9 @@ use crate::dynamics::{ender_load, joint_torques, kinematics, load_torque, newton
 use crate::error::SimError;
 use crate::inertia;
 use crate::linalg;
-use crate::loads::LoadPulse;
 use crate::model::Model;
 
-/// Number of base coordinates (x_O, y_O, θ₀) ahead of the joint angles.
-pub const BASE_DOF: usize = 3;
-
-/// A free-floating base (`[base] free = true`): the spacecraft body, its initial rate, its
-/// attitude controller and its thrusters. Its initial velocity is `BaseMotion::velocity` (the
-/// velocity of O at t = 0, world frame); at t = 0, O is at the world origin and θ₀ = 0.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FreeBase {
-    /// m_B (kg), > 0.
-    pub mass: f64,
-    /// I_B (kg·m²) about the base's centre of mass, > 0.
-    pub inertia: f64,
-    /// The mount point O (joint 1) relative to the base's centre of mass, base frame (m).
-    pub mount: [f64; 2],
-    /// ω(0), the base's angular rate at t = 0 (rad/s).
-    pub rate: f64,
-    /// A PD attitude controller, if any.
-    pub attitude: Option<Attitude>,
-    /// Force/moment pulses on the base's centre of mass (thrusters); the force in the world
-    /// frame, active on [start, start + duration) like the ender pulses.
-    pub loads: Vec<LoadPulse>,
-}
-
-/// A PD attitude controller: the torque τ = −k_p (θ₀ − θ_target) − k_d ω on the base body.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Attitude {
-    /// k_p (N·m/rad), ≥ 0.
-    pub kp: f64,
-    /// k_d (N·m·s/rad), ≥ 0.
-    pub kd: f64,
-    /// θ_target (rad).
-    pub target: f64,
-}
-
-impl Attitude {
-    /// The control torque at base angle `angle` (rad) and rate `rate` (rad/s) (N·m).
-    #[inline]
-    pub fn torque(&self, angle: f64, rate: f64) -> f64 {
-        -self.kp * (angle - self.target) - self.kd * rate
-    }
-}
-
-impl FreeBase {
-    /// The base's centre of mass relative to O at base angle `angle`: −R(θ₀)·mount (m, world).
-    #[inline]
-    pub fn com_from_origin(&self, angle: f64) -> [f64; 2] {
-        let (s, c) = angle.sin_cos();
-        let [mx, my] = self.mount;
-        [-(c * mx - s * my), -(s * mx + c * my)]
-    }
-}
+pub use crate::base::{Attitude, BASE_DOF, FreeBase};
 
 /// The forward dynamics of a free base at time `d.t` and state (base position `d.base_position_w`,
 /// angle `d.base.angle`, velocity `d.base.velocity_w`, rate `d.base.rate`; θ = `d.q`,
@@ -325,10 +274,7 @@ pub fn arm_terms(_model: &Model, d: &mut Data) {
 
 /// The generalized velocity q̇ = (v_O, ω, θ̇) of `d` (D values) into `out`.
 pub fn generalized_velocity(d: &Data, out: &mut [f64]) {
-    out[0] = d.base.velocity_w[0];
-    out[1] = d.base.velocity_w[1];
-    out[2] = d.base.rate;
-    out[BASE_DOF..BASE_DOF + d.n].copy_from_slice(&d.v);
+    d.generalized_velocity(out);
 }
 
 /// The kinetic energy of the whole system in the inertial frame, T = ½ q̇ᵀ M q̇ (J), from
@@ -397,24 +343,4 @@ pub fn generalized_jacobian(d: &Data, out: &mut [f64]) {
         out[n + j] = r[0] - (x[1] + pe[0] * x[2]);
         out[2 * n + j] = 1.0 - x[2];
     }
-}
-
-/// J* (3×N, row-major: rows v_x, v_y of the ender and Ω_N) of a free base at the base angle and
-/// joint angles of `s` (its velocities and position do not enter); see
-/// [`generalized_jacobian`].
-pub fn generalized_jacobian_at(
-    model: &Model,
-    s: &crate::momentum::SystemState,
-) -> Result<Vec<f64>, crate::momentum::StateError> {
-    let fb = model
-        .free_base
-        .as_ref()
-        .ok_or(crate::momentum::StateError::NotFree)?;
-    let mut d = crate::momentum::data_at(model, s)?;
-    d.free.com_w = fb.com_from_origin(d.base.angle);
-    inertia::mass_matrix(model, &mut d);
-    mass_matrix(model, &mut d);
-    let mut out = vec![0.0; 3 * d.n];
-    generalized_jacobian(&d, &mut out);
-    Ok(out)
 }
