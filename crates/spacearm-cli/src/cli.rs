@@ -61,6 +61,17 @@ pub struct RunArgs {
     /// Also write `view.html`, the interactive viewer of the run (as `spacearm view DIR` does).
     #[arg(long)]
     pub view: bool,
+    /// The columns of the time series, comma-separated: groups (`joints`, `ender`, `base`,
+    /// `loads`, `torques`, `energy`, `momentum`) and column names (`theta1`, `tau_spring{i}` for every
+    /// joint); `t` is always written. Replaces `[output] columns` [default: every column].
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub columns: Option<Vec<String>>,
+    /// The time series file: `csv` (timeseries.csv), `parquet` (timeseries.parquet, zstd) or
+    /// `npz` (timeseries.npz, one float64 array per column). Replaces `[output] format`
+    /// [default: csv].
+    #[arg(long, value_name = "FORMAT",
+          value_parser = clap::builder::PossibleValuesParser::new(spacearm::columns::Format::NAMES))]
+    pub format: Option<String>,
 }
 
 /// Simulate every case of the paper (or of any scenario directory) into one output directory.
@@ -73,7 +84,7 @@ pub struct RunArgs {
 /// reproduction report comparing every number the paper states with ours when every case is
 /// one of the paper's own scenarios (compared by content, not by path), otherwise a general
 /// report with each case's modes, metrics and figures. The output does not depend on the number of
-/// threads (except the measured `wall_time_s`). DIR is replaced as a whole and only on success:
+/// threads (except the measured `timing` of each summary). DIR is replaced as a whole and only on success:
 /// if any case fails, nothing is written and the exit code is that case's. At the end a table
 /// of the cases is printed to stdout.
 #[derive(Debug, clap::Args)]

@@ -340,6 +340,8 @@ fn drive_scenario(path: &Path, dir: &Path, what: &str, counts: &mut Counts, max_
         quiet: true,
         figures: true,
         view: true,
+        columns: None,
+        format: None,
     });
     if let Err(e) = run {
         assert_clean(&e, true, what);

@@ -27,6 +27,7 @@ mod progress;
 mod report;
 mod runner;
 mod staging;
+mod timeseries;
 mod view;
 
 use std::process::ExitCode;

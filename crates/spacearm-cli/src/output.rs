@@ -2,28 +2,34 @@
 //!
 //! | file             | content                                                          |
 //! |------------------|------------------------------------------------------------------|
-//! | `timeseries.csv` | header = the trajectory's column names; one row per output sample |
-//! | `summary.json`   | [`spacearm_study::summary::Summary`], pretty-printed          |
+//! | `timeseries.csv` | header = the trajectory's column names; one row per output sample (`.parquet`, `.npz` in the other formats: [`crate::timeseries`]) |
+//! | `summary.json`   | [`spacearm_study::summary::Summary`], pretty-printed; written last |
 //! | `scenario.toml`  | the resolved scenario ([`Model::to_toml`]), every default filled in |
 //! | figures          | with `--figures` (always for `paper`): see [`crate::figures`]      |
+//! | `view.html`      | with `--view` (always for `paper`): see [`crate::view`]            |
+//!
+//! The time series and the summary hold the columns of `[output] columns` only; the figures and
+//! the viewer are drawn from a simulation of every column when they are asked for.
 //!
 //! Numbers in the CSV are the shortest decimal that reads back to the same bits (positional for
-//! 1e-4 ≤ |x| < 1e15, scientific otherwise; see [`write_number`]), so the file is exact and the
-//! same on every machine.
+//! 1e-4 ≤ |x| < 1e15, scientific otherwise; see [`crate::timeseries::write_number`]), so the file
+//! is exact and the same on every machine.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::borrow::Cow;
 use std::path::Path;
+use std::time::Instant;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
 use spacearm::Model;
-use spacearm::{Simulation, Trajectory};
+use spacearm::columns::Selection;
+use spacearm::{Output, Simulation, Trajectory};
 
 use crate::error::{CliResult, ResultExt};
-use spacearm_study::summary::{Summary, summarize};
+use spacearm_study::summary::{Summary, Timing, summarize};
 
-/// Name of the time series file.
+/// Name of the time series file in CSV, the default format (the others:
+/// [`crate::timeseries::file_name`]).
 pub const TIMESERIES: &str = "timeseries.csv";
 /// Name of the summary file; its presence marks a directory as a spacearm case output.
 pub const SUMMARY: &str = "summary.json";
@@ -34,79 +40,130 @@ pub const SCENARIO: &str = "scenario.toml";
 /// samples; with fewer the figures are skipped with a note).
 pub const MIN_FIGURE_SAMPLES: usize = 4;
 
-/// Write the three files of one case into the existing directory `dir` and return the summary.
+/// The clock of one case: how long building and integrating took (s), and when the case's
+/// work after building began (`run`: the model is built; `paper`, whose cases are built first
+/// and then wait for a thread: the case's integration starts).
+#[derive(Debug, Clone, Copy)]
+pub struct Clock {
+    pub building_s: f64,
+    pub resumed: Instant,
+    pub integrating_s: f64,
+}
+
+/// What [`write_case`] draws besides the data files.
+#[derive(Debug, Clone, Copy)]
+pub struct Extras {
+    /// The figures of the case.
+    pub figures: bool,
+    /// The viewer page, with its navigation.
+    pub view: Option<crate::view::Nav>,
+}
+
+impl Extras {
+    /// True when the simulation needs every column (the figures and the viewer read them).
+    pub fn need_every_column(self) -> bool {
+        self.figures || self.view.is_some()
+    }
+}
+
+/// The output a case is simulated with: every column when figures or the viewer are drawn,
+/// else the columns of `[output] columns` (only those are computed per sample).
+pub fn simulation_output(model: &Model, extras: Extras) -> CliResult<Output> {
+    if extras.need_every_column() {
+        return Ok(Output::Full);
+    }
+    Output::of_model(model).map_err(crate::error::CliError::bad_input)
+}
+
+/// The columns of `traj` that `[output] columns` asks for (all when it names none), in order.
+pub fn written_columns<'a>(model: &Model, traj: &'a Trajectory) -> CliResult<Cow<'a, Trajectory>> {
+    let Some(names) = &model.output.columns else {
+        return Ok(Cow::Borrowed(traj));
+    };
+    let selection = Selection::parse(model.n(), names)
+        .map_err(|e| crate::error::CliError::bad_input(anyhow::anyhow!("output.columns: {e}")))?;
+    let keep = selection.names();
+    if keep == traj.names {
+        return Ok(Cow::Borrowed(traj));
+    }
+    let mut out = Trajectory::default();
+    for name in keep {
+        let column = traj
+            .column(&name)
+            .with_context(|| format!("internal: the simulation has no column `{name}`"))
+            .failure()?;
+        out.columns.push(column.to_vec());
+        out.names.push(name);
+    }
+    Ok(Cow::Owned(out))
+}
+
+/// Write the files of one case into the existing directory `dir` and return the summary.
 ///
 /// `input` is the scenario file as given by the user (for the comment in `scenario.toml`);
-/// `wall_time_s` the measured duration of the simulation. Errors are output failures (exit 1).
+/// `clock` the case's start and measured phases. The time series is written in
+/// `[output] format` with the columns of `[output] columns`; `summary.json` comes last, with
+/// the time of every phase. Errors are output failures (exit 1).
 pub fn write_case(
     dir: &Path,
     model: &Model,
     input: &Path,
     sim: &Simulation,
-    wall_time_s: f64,
-    figures: bool,
+    clock: Clock,
+    extras: Extras,
+    phase: &mut dyn FnMut(&str),
 ) -> CliResult<Summary> {
-    let summary = summarize(model, sim, wall_time_s).failure()?;
-    write_timeseries(&dir.join(TIMESERIES), &sim.trajectory)
+    // metrics: the summary of the columns written
+    phase("metrics");
+    let metrics_start = Instant::now();
+    let written = written_columns(model, &sim.trajectory)?;
+    let written_sim = Simulation {
+        trajectory: written.into_owned(),
+        stats: sim.stats,
+        captures: sim.captures.clone(),
+    };
+    let mut summary = summarize(model, &written_sim, clock.integrating_s).failure()?;
+    let metrics_s = metrics_start.elapsed().as_secs_f64();
+
+    // writing: the time series, the resolved scenario, figures and viewer
+    let format = model.output.format;
+    phase(&format!("writing {}", crate::timeseries::file_name(format)));
+    let writing_start = Instant::now();
+    crate::interrupt::phase("writing");
+    crate::timeseries::write(dir, &written_sim.trajectory, format)
         .failure()
         .map_err(crate::interrupt::or_interrupted)?;
-    crate::interrupt::phase("writing");
     crate::interrupt::check()?;
-    write_json(&dir.join(SUMMARY), &summary).failure()?;
     write_resolved_scenario(&dir.join(SCENARIO), model, input).failure()?;
     crate::interrupt::check()?;
-    if figures && sim.trajectory.len() < MIN_FIGURE_SAMPLES {
+    if extras.figures && sim.trajectory.len() < MIN_FIGURE_SAMPLES {
         crate::progress::note(&format!(
             "note: {}: {} output sample{}; figures need at least {MIN_FIGURE_SAMPLES}, so none were drawn (raise output_rate or duration)",
             crate::input::escape(&model.name),
             sim.trajectory.len(),
             if sim.trajectory.len() == 1 { "" } else { "s" }
         ));
-    } else if figures {
+    } else if extras.figures {
+        phase("writing figures");
         let modes = spacearm::modes::modes(model).failure()?;
         let captured = spacearm::modes::modes_captured(model).failure()?;
         crate::figures::case_figures(dir, model, sim, &modes, captured.as_deref()).failure()?;
         crate::figures::disturbance_figures(dir, model).failure()?;
     }
-    Ok(summary)
-}
-
-/// Write `traj` as CSV: the header, then one row per sample.
-pub fn write_timeseries(path: &Path, traj: &Trajectory) -> Result<()> {
-    let write = || -> std::io::Result<()> {
-        let mut w = BufWriter::with_capacity(1 << 16, File::create(path)?);
-        w.write_all(traj.names.join(",").as_bytes())?;
-        w.write_all(b"\n")?;
-        for k in 0..traj.len() {
-            if k % 4096 == 0 && crate::interrupt::requested().is_some() {
-                return Err(std::io::Error::new(
-                    std::io::ErrorKind::Interrupted,
-                    "interrupted",
-                ));
-            }
-            for (i, col) in traj.columns.iter().enumerate() {
-                if i > 0 {
-                    w.write_all(b",")?;
-                }
-                write_number(&mut w, col[k])?;
-            }
-            w.write_all(b"\n")?;
-        }
-        w.flush()
-    };
-    write().with_context(|| format!("cannot write `{}`", path.display()))
-}
-
-/// Write `x` exactly (the shortest decimal that reads back to the same bits): positional for
-/// 1e-4 ≤ |x| < 1e15 and zero, scientific otherwise (`1.4617991701357344e-30` rather than 46
-/// digits of zeros). Both forms are Rust's shortest round-trip formatting.
-pub fn write_number(w: &mut impl Write, x: f64) -> std::io::Result<()> {
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
-        write!(w, "{x}")
-    } else {
-        write!(w, "{x:e}")
+    if let Some(nav) = extras.view {
+        phase("writing view.html");
+        crate::view::write(dir, model, &sim.trajectory, nav).failure()?;
     }
+    crate::interrupt::check()?;
+    summary.timing = Timing {
+        building_s: Some(clock.building_s),
+        integrating_s: clock.integrating_s,
+        metrics_s: Some(metrics_s),
+        writing_s: Some(writing_start.elapsed().as_secs_f64()),
+        total_s: Some(clock.building_s + clock.resumed.elapsed().as_secs_f64()),
+    };
+    write_json(&dir.join(SUMMARY), &summary).failure()?;
+    Ok(summary)
 }
 
 /// Write `value` as pretty JSON followed by a newline.
@@ -127,36 +184,4 @@ pub fn write_resolved_scenario(path: &Path, model: &Model, input: &Path) -> Resu
         model.to_toml()
     );
     std::fs::write(path, text).with_context(|| format!("cannot write `{}`", path.display()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::write_number;
-
-    #[test]
-    fn numbers_round_trip_exactly_in_both_forms() {
-        for x in [
-            0.0,
-            -0.0,
-            1.0,
-            0.1,
-            1e-4,
-            9.99e-5,
-            1.4617991701357344e-30,
-            -3.5e244,
-            123456.789,
-            1e15,
-            f64::MIN_POSITIVE,
-        ] {
-            let mut b = Vec::new();
-            write_number(&mut b, x).unwrap();
-            let s = String::from_utf8(b).unwrap();
-            assert_eq!(
-                s.parse::<f64>().unwrap().to_bits(),
-                x.to_bits(),
-                "{x} -> {s}"
-            );
-            assert!(s.len() <= 24, "{s}");
-        }
-    }
 }

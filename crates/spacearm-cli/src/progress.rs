@@ -59,3 +59,87 @@ pub fn note(line: &str) {
     use std::io::Write;
     let _ = writeln!(std::io::stderr(), "{line}");
 }
+
+/// The bar of a whole `run`: a spinner while building (reading the scenario, the disturbances'
+/// tables), a bar over simulated time while integrating, then a spinner naming each phase of
+/// the rest (metrics, each file written). `None` inside when nobody is watching.
+pub struct Command {
+    bar: Option<ProgressBar>,
+}
+
+impl Command {
+    /// Start the bar of a command on the case called `prefix` (the building phase).
+    pub fn start(quiet: bool, prefix: &str) -> Command {
+        let bar = if quiet || !std::io::stderr().is_terminal() {
+            None
+        } else {
+            let bar = ProgressBar::new_spinner().with_prefix(prefix.to_string());
+            if let Ok(style) =
+                ProgressStyle::with_template("{prefix} [{elapsed_precise}] {spinner} {msg}")
+            {
+                bar.set_style(style);
+            }
+            bar.set_message("building the model");
+            bar.enable_steady_tick(Duration::from_millis(200));
+            Some(bar)
+        };
+        Command { bar }
+    }
+
+    /// Name the case (once the scenario is read).
+    pub fn set_prefix(&self, prefix: &str) {
+        if let Some(bar) = &self.bar {
+            bar.set_prefix(prefix.to_string());
+        }
+    }
+
+    /// Switch to the integration: a bar over `total_s` of simulated time.
+    pub fn integrating(&self, total_s: f64) {
+        if let Some(bar) = &self.bar {
+            if let Ok(style) = ProgressStyle::with_template(
+                "{prefix} [{elapsed_precise}] integrating {wide_bar} {msg} simulated, ETA {eta}",
+            ) {
+                bar.set_style(style.progress_chars("=> "));
+            }
+            bar.set_length(to_ms(total_s));
+            bar.set_position(0);
+            bar.reset_eta();
+            bar.set_message(message(0.0, total_s));
+        }
+    }
+
+    /// The integration reached `t` of `total_s`.
+    pub fn at(&self, t: f64, total_s: f64) {
+        if let Some(bar) = &self.bar {
+            bar.set_position(to_ms(t));
+            bar.set_message(message(t, total_s));
+        }
+    }
+
+    /// Switch to a phase without a measure of its progress (metrics, writing a file).
+    pub fn phase(&self, name: &str) {
+        if let Some(bar) = &self.bar {
+            if let Ok(style) =
+                ProgressStyle::with_template("{prefix} [{elapsed_precise}] {spinner} {msg}")
+            {
+                bar.set_style(style);
+            }
+            bar.set_message(name.to_string());
+        }
+    }
+
+    /// Run `f` (printing a line) with the bar hidden.
+    pub fn suspend(&self, f: impl FnOnce()) {
+        match &self.bar {
+            Some(bar) => bar.suspend(f),
+            None => f(),
+        }
+    }
+
+    /// Remove the bar.
+    pub fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

@@ -116,18 +116,18 @@ fn entries(dir: &Path) -> Vec<String> {
     v
 }
 
-/// The summary without its only run-dependent value.
+/// The summary without its only run-dependent value, `timing`.
 fn summary_without_wall_time(path: &Path) -> Value {
     let mut v: Value = serde_json::from_slice(&std::fs::read(path).expect("read summary"))
         .expect("summary.json is JSON");
     v.as_object_mut()
         .expect("summary is an object")
-        .remove("wall_time_s")
-        .expect("summary has wall_time_s");
+        .remove("timing")
+        .expect("summary has timing");
     v
 }
 
-/// Every file under `dir`, relative path and bytes, sorted; summaries without `wall_time_s`.
+/// Every file under `dir`, relative path and bytes, sorted; summaries without `timing`.
 fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
     fn walk(root: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
         for name in entries(dir) {
@@ -222,10 +222,33 @@ fn run_writes_timeseries_summary_and_resolved_scenario() {
         "solver",
         "captures",
         "energy",
-        "wall_time_s",
+        "timing",
     ] {
         assert!(sum.get(k).is_some(), "summary has no `{k}`");
     }
+    assert!(
+        sum.get("wall_time_s").is_none(),
+        "timing replaced wall_time_s"
+    );
+    for k in [
+        "building_s",
+        "integrating_s",
+        "metrics_s",
+        "writing_s",
+        "total_s",
+    ] {
+        let x = sum["timing"][k].as_f64().unwrap_or(-1.0);
+        assert!(x >= 0.0, "timing.{k} = {}", sum["timing"][k]);
+    }
+    let t = &sum["timing"];
+    let parts: f64 = ["building_s", "integrating_s", "metrics_s", "writing_s"]
+        .iter()
+        .map(|k| t[k].as_f64().unwrap())
+        .sum();
+    assert!(
+        parts <= t["total_s"].as_f64().unwrap() * (1.0 + 1e-9),
+        "the phases add up to at most the total: {t}"
+    );
     for k in ["peak_abs", "final"] {
         assert!(sum["ender_dx"][k].is_f64() && sum["ender_dy"][k].is_f64());
     }

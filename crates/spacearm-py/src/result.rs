@@ -34,10 +34,11 @@ pub struct SimResult {
     wall_time_s: f64,
 }
 
-fn output_name(output: Output) -> &'static str {
+fn output_name(output: &Output) -> &'static str {
     match output {
         Output::Full => "full",
         Output::Ender => "ender",
+        Output::Columns(_) => "columns",
     }
 }
 
@@ -105,7 +106,7 @@ impl SimResult {
             Some(i) => Ok(&self.arrays[i]),
             None => Err(PyKeyError::new_err(format!(
                 "no column {name:?} in this {} output (see Result.columns)",
-                output_name(self.output)
+                output_name(&self.output)
             ))),
         }
     }
@@ -145,7 +146,7 @@ impl SimResult {
     /// The output it was simulated with: "full" or "ender".
     #[getter]
     fn output(&self) -> &'static str {
-        output_name(self.output)
+        output_name(&self.output)
     }
 
     /// The wall-clock time of the simulation (s).
@@ -292,7 +293,7 @@ impl SimResult {
         let captures = self.captures(py)?;
         let state = (
             self.model.to_toml(),
-            output_name(self.output),
+            output_name(&self.output),
             self.names.clone(),
             self.values(py),
             (
@@ -391,7 +392,7 @@ impl SimResult {
             self.model.name,
             self.samples,
             self.names.len(),
-            output_name(self.output)
+            output_name(&self.output)
         )
     }
 }

@@ -243,7 +243,13 @@ impl PyScenario {
                     false
                 }
             };
-            spacearm::simulate_with(model, &SimOptions { output }, &mut progress)
+            spacearm::simulate_with(
+                model,
+                &SimOptions {
+                    output: output.clone(),
+                },
+                &mut progress,
+            )
         });
         let wall_time_s = start.elapsed().as_secs_f64();
         if let Some(e) = interrupt {

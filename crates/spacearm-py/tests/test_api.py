@@ -73,9 +73,11 @@ def test_summary_is_summary_json_of_spacearm_run(e2i1_full, cli, tmp_path, paper
     cli("run", spacearm.PAPER_SCENARIOS_DIR + "/E2-I1.toml", "--out", tmp_path / "run", "--quiet")
     on_disk = json.loads((tmp_path / "run" / "summary.json").read_text())
     mine = e2i1_full.summary()
-    assert mine["wall_time_s"] > 0.0
+    # the only run-dependent values: the CLI times every phase, the module only the integration
+    assert mine["timing"] == {"integrating_s": e2i1_full.wall_time_s}
+    assert set(on_disk["timing"]) == {"building_s", "integrating_s", "metrics_s", "writing_s", "total_s"}
     for d in (on_disk, mine):
-        d.pop("wall_time_s")
+        d.pop("timing")
     assert mine == on_disk  # every number bit for bit (JSON floats round-trip)
     assert e2i1_full.metrics() == on_disk["metrics"]
 

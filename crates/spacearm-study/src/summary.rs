@@ -3,7 +3,8 @@
 //! [`summarize`] builds a [`Summary`] from a model and its simulation; the JSON keys are the
 //! field names, in declaration order. To add a group of results (such as response metrics), add
 //! a field to [`Summary`] and fill it in [`summarize`]. [`metrics`] alone needs only the
-//! `ender_dx` and `ender_dy` columns (any output), the rest of the summary the full output.
+//! `ender_dx` and `ender_dy` columns (any output); a group whose columns the output lacks is
+//! left out of the summary.
 
 use serde::Serialize;
 use spacearm::Model;
@@ -29,18 +30,23 @@ pub struct Summary {
     pub output_rate: f64,
     /// Number of output samples (rows of `timeseries.csv`).
     pub samples: usize,
-    /// Ender displacement along the base x axis (m).
-    pub ender_dx: PeakFinal,
-    /// Ender displacement along the base y axis (m).
-    pub ender_dy: PeakFinal,
+    /// Ender displacement along the base x axis (m); left out when the output lacks it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ender_dx: Option<PeakFinal>,
+    /// Ender displacement along the base y axis (m); left out when the output lacks it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ender_dy: Option<PeakFinal>,
     /// Integrator settings and statistics.
     pub solver: SolverSummary,
     /// One entry per capture, in time order.
     pub captures: Vec<CaptureSummary>,
-    /// Energy bookkeeping (J).
-    pub energy: EnergySummary,
-    /// Response metrics of the ender displacement (m, s, Hz).
-    pub metrics: Metrics,
+    /// Energy bookkeeping (J); left out when the output lacks the energy columns.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergySummary>,
+    /// Response metrics of the ender displacement (m, s, Hz); left out when the output lacks
+    /// `ender_dx` or `ender_dy`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub metrics: Option<Metrics>,
     /// Modes of the arm as given, linearized about rest.
     pub modes: Vec<ModeSummary>,
     /// Modes with every captured target attached (only for scenarios with a capture).
@@ -49,8 +55,33 @@ pub struct Summary {
     /// A free-floating base: the coordinates of the modes, the rigid-body modes, the momentum.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub free_base: Option<FreeBaseSummary>,
-    /// Wall-clock time of the simulation (s); the only value that differs between two runs.
-    pub wall_time_s: f64,
+    /// Wall-clock time of each phase of the command that wrote the file (s): the only values
+    /// that differ between two runs of the same input.
+    pub timing: Timing,
+}
+
+/// `timing`: the wall-clock seconds of each phase of the command, as measured by its writer.
+/// `integrating_s` is always there; a phase the writer does not have is left out (the Python
+/// module's summary knows only the integration).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Timing {
+    /// Reading the scenario and building the model (the disturbances' tables).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub building_s: Option<f64>,
+    /// Integrating the equations of motion and filling the output columns.
+    pub integrating_s: f64,
+    /// The summary: peaks, energy balance, response metrics (spectra), modes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub metrics_s: Option<f64>,
+    /// Writing the time series, the resolved scenario, the figures and the viewer (every file
+    /// of the case but `summary.json`, written last).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub writing_s: Option<f64>,
+    /// The case's whole time: `building_s` plus the time from the end of building to the end of
+    /// writing (for `paper`, whose cases wait for a thread once built: from the start of the
+    /// case's integration).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub total_s: Option<f64>,
 }
 
 /// Peak magnitude and final value of a signal.
@@ -328,13 +359,28 @@ pub struct EnergySummary {
     pub capture_energy: f64,
 }
 
-/// Build the summary of `sim`, a simulation of `model` that took `wall_time_s` seconds.
+/// Build the summary of `sim`, a simulation of `model` that took `wall_time_s` seconds to
+/// integrate (the other phases of [`Summary::timing`] are the caller's to fill).
 ///
-/// Fails only if the trajectory lacks one of the columns it reads (a core/CLI mismatch).
+/// The groups whose columns the output lacks are left out: `ender_dx`, `ender_dy` and
+/// `metrics` need `ender_dx` and `ender_dy`, `energy` the energy columns.
 pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Summary> {
     let traj = &sim.trajectory;
-    let last = |name: &str| column(traj, name).map(|c| c.last().copied().unwrap_or(f64::NAN));
+    let has = |name: &str| traj.column(name).is_some();
     let s = &model.solver;
+    let ender = has("ender_dx") && has("ender_dy");
+    let energy = [
+        "energy_residual",
+        "kinetic_energy",
+        "spring_energy",
+        "work_load",
+        "work_base",
+        "work_drive",
+        "friction_dissipation",
+        "capture_energy",
+    ]
+    .iter()
+    .all(|c| has(c));
     Ok(Summary {
         name: model.name.clone(),
         spacearm_version: SPACEARM_VERSION.into(),
@@ -342,8 +388,8 @@ pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Su
         duration: model.duration,
         output_rate: model.output_rate,
         samples: traj.len(),
-        ender_dx: PeakFinal::of(column(traj, "ender_dx")?),
-        ender_dy: PeakFinal::of(column(traj, "ender_dy")?),
+        ender_dx: traj.column("ender_dx").map(PeakFinal::of),
+        ender_dy: traj.column("ender_dy").map(PeakFinal::of),
         solver: SolverSummary {
             method: s.method.name().into(),
             rtol: s.rtol,
@@ -358,17 +404,16 @@ pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Su
             .iter()
             .map(|c| CaptureSummary::of(c, model.is_free()))
             .collect(),
-        energy: EnergySummary {
-            max_abs_residual: peak_abs(column(traj, "energy_residual")?),
-            final_kinetic: last("kinetic_energy")?,
-            final_spring: last("spring_energy")?,
-            work_load: last("work_load")?,
-            work_base: last("work_base")?,
-            work_drive: last("work_drive")?,
-            friction_dissipation: last("friction_dissipation")?,
-            capture_energy: last("capture_energy")?,
+        energy: if energy {
+            Some(energy_summary(traj)?)
+        } else {
+            None
         },
-        metrics: metrics(model, traj)?,
+        metrics: if ender {
+            Some(metrics(model, traj)?)
+        } else {
+            None
+        },
         modes: spacearm::modes::modes(model)?
             .iter()
             .map(ModeSummary::from)
@@ -376,13 +421,32 @@ pub fn summarize(model: &Model, sim: &Simulation, wall_time_s: f64) -> Result<Su
         modes_captured: spacearm::modes::modes_captured(model)?
             .map(|v| v.iter().map(ModeSummary::from).collect()),
         free_base: free_base_summary(model, traj)?,
-        wall_time_s,
+        timing: Timing {
+            integrating_s: wall_time_s,
+            ..Timing::default()
+        },
+    })
+}
+
+/// `energy`: the terms of the balance at the last sample and the largest residual.
+fn energy_summary(traj: &Trajectory) -> Result<EnergySummary> {
+    let last = |name: &str| column(traj, name).map(|c| c.last().copied().unwrap_or(f64::NAN));
+    Ok(EnergySummary {
+        max_abs_residual: peak_abs(column(traj, "energy_residual")?),
+        final_kinetic: last("kinetic_energy")?,
+        final_spring: last("spring_energy")?,
+        work_load: last("work_load")?,
+        work_base: last("work_base")?,
+        work_drive: last("work_drive")?,
+        friction_dissipation: last("friction_dissipation")?,
+        capture_energy: last("capture_energy")?,
     })
 }
 
 /// `free_base` for a free-floating base (`None` for a prescribed one).
 fn free_base_summary(model: &Model, traj: &Trajectory) -> Result<Option<FreeBaseSummary>> {
-    if !model.is_free() {
+    let momentum = ["momentum_x", "momentum_y", "angular_momentum"];
+    if !model.is_free() || momentum.iter().any(|c| traj.column(c).is_none()) {
         return Ok(None);
     }
     let a = spacearm::modes::modal_analysis(

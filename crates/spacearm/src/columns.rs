@@ -474,10 +474,26 @@ pub const COLUMNS: &[Column] = &[
 /// the ender displacement.
 pub const ENDER: [&str; 5] = ["t", "theta{i}", "theta{i}_dot", "ender_dx", "ender_dy"];
 
+pub use crate::model::Format;
+
+/// A name of an `[output] columns` list that is neither a group nor a column of this arm.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown column or group {name:?}: expected one of {expected}")]
+pub struct UnknownColumn {
+    /// Its position in the list (from 0).
+    pub index: usize,
+    /// The name as given.
+    pub name: String,
+    /// The groups and the column names of an arm of this many links, comma-separated.
+    pub expected: String,
+}
+
 /// A choice of columns for an arm of N links: the table's entries in table order, each
 /// per-joint entry expanded N times.
 #[derive(Debug, Clone)]
 pub struct Selection {
+    /// The number of links the per-joint columns were expanded for.
+    n: usize,
     /// (column, joint index) in output order.
     entries: Vec<(&'static Column, usize)>,
     /// Each entry's value function with its joint index (the hot loop of a row reads only this).
@@ -489,10 +505,16 @@ pub struct Selection {
 impl Selection {
     /// The columns of [`COLUMNS`] that `keep` accepts, for N links.
     pub fn new(n: usize, keep: impl Fn(&Column) -> bool) -> Selection {
+        Selection::of_instances(n, |c, _| keep(c))
+    }
+
+    /// The column instances (column, joint index) that `keep` accepts, for N links, in table
+    /// order.
+    fn of_instances(n: usize, keep: impl Fn(&Column, usize) -> bool) -> Selection {
         let mut entries = Vec::new();
-        for c in COLUMNS.iter().filter(|c| keep(c)) {
+        for c in COLUMNS {
             let count = if c.per_joint() { n } else { 1 };
-            entries.extend((0..count).map(|i| (c, i)));
+            entries.extend((0..count).filter(|&i| keep(c, i)).map(|i| (c, i)));
         }
         let needs = entries
             .iter()
@@ -501,10 +523,79 @@ impl Selection {
             .unwrap_or(Stage::State);
         let values = entries.iter().map(|(c, i)| (c.value, *i)).collect();
         Selection {
+            n,
             entries,
             values,
             needs,
         }
+    }
+
+    /// The columns an `[output] columns` list names, for N links: `t` always, then in table
+    /// order every column of each named group (`joints`, `ender`, `base`, `loads`, `torques`,
+    /// `energy`: [`Group::name`]) and each named column — an instance (`theta2`, `tau_spring1`)
+    /// or a per-joint column by its table name (`theta{i}`: every joint). Repeats are ignored.
+    ///
+    /// # Errors
+    /// The first name that is neither, with every name that would do.
+    pub fn parse(n: usize, names: &[impl AsRef<str>]) -> Result<Selection, UnknownColumn> {
+        // the (column, joint) instances asked for, as table positions
+        let mut wanted: Vec<(usize, Option<usize>)> = vec![(0, None)];
+        for (index, name) in names.iter().enumerate() {
+            let name = name.as_ref();
+            if let Some(g) = Group::from_name(name) {
+                wanted.extend(
+                    COLUMNS
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| c.group == g)
+                        .map(|(j, _)| (j, None)),
+                );
+                continue;
+            }
+            let found = COLUMNS.iter().enumerate().find_map(|(j, c)| {
+                if c.name == name {
+                    return Some((j, None));
+                }
+                instance_of(c, name)
+                    .filter(|&i| i < n)
+                    .map(|i| (j, Some(i)))
+            });
+            match found {
+                Some(w) => wanted.push(w),
+                None => {
+                    return Err(UnknownColumn {
+                        index,
+                        name: name.to_string(),
+                        expected: expected_names(n),
+                    });
+                }
+            }
+        }
+        Ok(Selection::of_instances(n, |c, i| {
+            let j = COLUMNS
+                .iter()
+                .position(|x| std::ptr::eq(x, c))
+                .unwrap_or(usize::MAX);
+            wanted
+                .iter()
+                .any(|&(k, inst)| k == j && inst.is_none_or(|x| x == i))
+        }))
+    }
+
+    /// The number of links the selection is for.
+    pub fn links(&self) -> usize {
+        self.n
+    }
+
+    /// True when the selection holds the column called `name` (an output name: `theta1`).
+    pub fn contains(&self, name: &str) -> bool {
+        self.entries.iter().any(|(c, i)| {
+            if c.per_joint() {
+                instance_of(c, name) == Some(*i)
+            } else {
+                c.name == name
+            }
+        })
     }
 
     /// Every column.
@@ -546,6 +637,55 @@ impl Selection {
     }
 }
 
+impl PartialEq for Selection {
+    // the same columns in the same order (the value functions follow from the entries)
+    fn eq(&self, other: &Selection) -> bool {
+        self.n == other.n
+            && self.entries.len() == other.entries.len()
+            && self
+                .entries
+                .iter()
+                .zip(&other.entries)
+                .all(|((a, i), (b, j))| std::ptr::eq(*a, *b) && i == j)
+    }
+}
+
+/// The joint index (from 0) of `name` as an instance of the per-joint column `c`
+/// (`theta2` of `theta{i}` → 1).
+fn instance_of(c: &Column, name: &str) -> Option<usize> {
+    let (head, tail) = c.name.split_once("{i}")?;
+    let digits = name.strip_prefix(head)?.strip_suffix(tail)?;
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) || digits.starts_with('0') {
+        return None;
+    }
+    digits.parse::<usize>().ok()?.checked_sub(1)
+}
+
+/// The names an `[output] columns` list may hold for N links, for messages: the groups, then
+/// the columns (a per-joint column as `theta1…thetaN`).
+fn expected_names(n: usize) -> String {
+    let groups = Group::ALL
+        .iter()
+        .filter(|g| **g != Group::Time)
+        .map(|g| g.name());
+    let columns = COLUMNS.iter().map(|c| {
+        if !c.per_joint() {
+            c.name.to_string()
+        } else if n == 1 {
+            c.name_for(0)
+        } else {
+            format!("{}…{}", c.name_for(0), c.name_for(n - 1))
+        }
+    });
+    let g: Vec<&str> = groups.collect();
+    let c: Vec<String> = columns.collect();
+    format!(
+        "the groups {} or the columns {}",
+        g.join(", "),
+        c.join(", ")
+    )
+}
+
 /// The unit of the output column called `name` (`theta2` is `theta{i}`'s), if there is one.
 pub fn unit_of(name: &str) -> Option<&'static str> {
     COLUMNS.iter().find(|c| matches(c, name)).map(|c| c.unit)
@@ -553,14 +693,10 @@ pub fn unit_of(name: &str) -> Option<&'static str> {
 
 /// True when `name` is column `c` or, for a per-joint column, one of its instances.
 fn matches(c: &Column, name: &str) -> bool {
-    match c.name.split_once("{i}") {
-        None => c.name == name,
-        Some((head, tail)) => name
-            .strip_prefix(head)
-            .and_then(|r| r.strip_suffix(tail))
-            .is_some_and(|i| {
-                !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()) && !i.starts_with('0')
-            }),
+    if c.per_joint() {
+        instance_of(c, name).is_some()
+    } else {
+        c.name == name
     }
 }
 
@@ -577,4 +713,89 @@ pub fn markdown_table() -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_list_names_groups_instances_and_per_joint_columns_in_table_order() {
+        let s = Selection::parse(3, &["tau_spring{i}", "ender", "theta2", "ender_dx"]).unwrap();
+        let names = s.names();
+        assert_eq!(
+            names,
+            [
+                "t",
+                "theta2",
+                "ender_dx",
+                "ender_dy",
+                "ender_vx",
+                "ender_vy",
+                "ender_ax",
+                "ender_ay",
+                "tau_spring1",
+                "tau_spring2",
+                "tau_spring3"
+            ]
+        );
+        assert_eq!(s.links(), 3);
+        assert_eq!(s.needs(), Stage::EnderMotion);
+        assert!(s.contains("theta2") && !s.contains("theta1") && !s.contains("theta4"));
+        // t alone, and the cheapest stage that gives a column
+        let t = Selection::parse(2, &[] as &[&str]).unwrap();
+        assert_eq!(t.names(), ["t"]);
+        assert_eq!(t.needs(), Stage::State);
+        let d = Selection::parse(2, &["ender_dy"]).unwrap();
+        assert_eq!(d.needs(), Stage::Displacement);
+        let e = Selection::parse(2, &["capture_energy"]).unwrap();
+        assert_eq!(e.needs(), Stage::Energy);
+    }
+
+    #[test]
+    fn every_group_is_its_columns_and_all_groups_are_every_column() {
+        let groups: Vec<&str> = Group::ALL.iter().skip(1).map(|g| g.name()).collect();
+        assert_eq!(
+            groups,
+            [
+                "joints", "ender", "base", "loads", "torques", "energy", "momentum"
+            ]
+        );
+        assert_eq!(Selection::parse(2, &groups).unwrap(), Selection::all(2));
+        for g in Group::ALL.iter().skip(1) {
+            let s = Selection::parse(2, &[g.name()]).unwrap();
+            let want = Selection::new(2, |c| c.group == *g || c.group == Group::Time);
+            assert_eq!(s, want, "{}", g.name());
+        }
+    }
+
+    #[test]
+    fn an_unknown_name_is_reported_with_its_index_and_the_names_that_would_do() {
+        for (names, index, bad) in [
+            (vec!["ender", "theta3"], 1, "theta3"),
+            (vec!["theta0"], 0, "theta0"),
+            (vec!["theta01"], 0, "theta01"),
+            (vec!["Ender"], 0, "Ender"),
+            (vec!["joints", "tau_spring"], 1, "tau_spring"),
+        ] {
+            let e = Selection::parse(2, &names).unwrap_err();
+            assert_eq!((e.index, e.name.as_str()), (index, bad));
+            assert!(
+                e.expected
+                    .contains("joints, ender, base, loads, torques, energy")
+                    && e.expected.contains("theta1…theta2"),
+                "{}",
+                e.expected
+            );
+        }
+    }
+
+    #[test]
+    fn format_names_round_trip() {
+        for f in Format::ALL {
+            assert_eq!(Format::from_name(f.name()), Some(f));
+        }
+        assert_eq!(Format::NAMES, Format::ALL.map(Format::name));
+        assert_eq!(Format::from_name("CSV"), None);
+    }
 }

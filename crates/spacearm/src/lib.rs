@@ -110,7 +110,7 @@ pub use error::{ModelError, ModelErrorKind, SimError};
 pub use free_base::{Attitude, FreeBase};
 pub use friction::{Coefficient, Friction, FrictionLaw};
 pub use loads::{Load, LoadPulse, LoadTable, PulseShape};
-pub use model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
+pub use model::{Analysis, Capture, Joint, Link, Method, Model, OutputSettings, Solver};
 pub use momentum::Momentum;
 pub use scenario::{ModelBuilder, ScenarioError, load, load_bytes, load_str};
 pub use simulate::{

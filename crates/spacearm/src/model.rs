@@ -211,6 +211,18 @@ pub struct Model {
     pub solver: Solver,
     /// Response-metric settings.
     pub analysis: Analysis,
+    /// What the time series holds and how it is written (`[output]`).
+    pub output: OutputSettings,
+}
+
+/// `[output]`: the columns of the time series and its file format.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OutputSettings {
+    /// The groups and columns to output ([`crate::columns::Selection::parse`]); `None`: every
+    /// column.
+    pub columns: Option<Vec<String>>,
+    /// The file format of the time series.
+    pub format: Format,
 }
 
 impl Model {
@@ -260,4 +272,40 @@ impl Model {
             .build()
             .expect("the paper's arm is valid for a positive duration")
     }
+}
+
+/// The file formats of a time series (`[output] format`, `--format`): one list drives the
+/// scenario reader, its "expected one of" message and the CLI's flag.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub enum Format {
+    /// `timeseries.csv`: a header of column names, one row per sample, shortest round-trip
+    /// decimals.
+    #[default]
+    Csv,
+    /// `timeseries.parquet`: one DOUBLE column per output column, zstd-compressed.
+    Parquet,
+    /// `timeseries.npz`: a NumPy archive with one 1-D float64 array per column.
+    Npz,
+}
+
+impl Format {
+    /// Every format, in the order of the messages.
+    pub const ALL: [Format; 3] = [Format::Csv, Format::Parquet, Format::Npz];
+
+    /// The format's name as written in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Parquet => "parquet",
+            Format::Npz => "npz",
+        }
+    }
+
+    /// The format called `name`.
+    pub fn from_name(name: &str) -> Option<Format> {
+        Format::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// Every name, for messages and the CLI's possible values.
+    pub const NAMES: [&'static str; 3] = ["csv", "parquet", "npz"];
 }

@@ -57,7 +57,18 @@ impl Model {
         self.validate_loads()?;
         self.validate_captures()?;
         self.validate_analysis()?;
+        self.validate_output_columns()?;
         self.validate_mass_matrix()
+    }
+
+    /// Every name of `[output] columns` is a group or a column of this arm.
+    fn validate_output_columns(&self) -> Result<(), ModelError> {
+        match &self.output.columns {
+            Some(names) => Selection::parse(self.n(), names)
+                .map(|_| ())
+                .map_err(columns_error),
+            None => Ok(()),
+        }
     }
 
     /// At most [`MAX_SAMPLES`] output samples.
@@ -74,11 +85,14 @@ impl Model {
         Ok(())
     }
 
-    /// The full output fits in [`MAX_OUTPUT_BYTES`]: samples × (columns + integrated state) × 8.
+    /// The output fits in [`MAX_OUTPUT_BYTES`]: samples × (columns + integrated state) × 8.
     fn validate_output_memory(&self) -> Result<(), ModelError> {
         let samples = self.sample_count() as u64;
-        let values =
-            (Selection::all(self.n()).len() + 2 * self.dof() + crate::energy::WORKS) as u64;
+        let columns = match &self.output.columns {
+            Some(names) => Selection::parse(self.n(), names).map_err(columns_error)?,
+            None => Selection::all(self.n()),
+        };
+        let values = (columns.len() + 2 * self.dof() + crate::energy::WORKS) as u64;
         let bytes = samples.saturating_mul(values).saturating_mul(8);
         if bytes <= MAX_OUTPUT_BYTES {
             return Ok(());
@@ -546,4 +560,9 @@ fn validate_capture(key: &str, c: &Capture, duration: f64) -> Result<(), ModelEr
     }
     finite(&k("angular_velocity"), c.angular_velocity)?;
     Ok(())
+}
+
+/// An unknown name of `[output] columns` as a model error at its key.
+pub(crate) fn columns_error(e: crate::columns::UnknownColumn) -> ModelError {
+    ModelError::invalid(format!("output.columns[{}]", e.index), e.to_string())
 }

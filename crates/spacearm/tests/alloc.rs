@@ -44,9 +44,16 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations(model: &Model, output: Output) -> (usize, usize) {
+fn allocations(model: &Model, output: &Output) -> (usize, usize) {
     let before = ALLOCATIONS.with(Cell::get);
-    let sim = simulate_with(model, &SimOptions { output }, &mut |_| true).unwrap();
+    let sim = simulate_with(
+        model,
+        &SimOptions {
+            output: output.clone(),
+        },
+        &mut |_| true,
+    )
+    .unwrap();
     let count = ALLOCATIONS.with(Cell::get) - before;
     (count, sim.stats.accepted_steps)
 }
@@ -71,9 +78,11 @@ fn allocations_do_not_grow_with_steps_or_samples() {
             .build()
             .unwrap()
     };
-    for output in [Output::Ender, Output::Full] {
-        let (short, steps_short) = allocations(&case(2.0), output);
-        let (long, steps_long) = allocations(&case(8.0), output);
+    let some =
+        Output::Columns(spacearm::columns::Selection::parse(2, &["ender", "tau_spring1"]).unwrap());
+    for output in [Output::Ender, Output::Full, some] {
+        let (short, steps_short) = allocations(&case(2.0), &output);
+        let (long, steps_long) = allocations(&case(8.0), &output);
         assert!(
             steps_long > 3 * steps_short,
             "{steps_short} vs {steps_long} steps"
@@ -100,8 +109,8 @@ fn a_free_base_allocates_nothing_per_step_or_sample() {
         spacearm::scenario::load_str(&text, "free.toml").unwrap()
     };
     for output in [Output::Ender, Output::Full] {
-        let (short, steps_short) = allocations(&case(2.0), output);
-        let (long, steps_long) = allocations(&case(8.0), output);
+        let (short, steps_short) = allocations(&case(2.0), &output);
+        let (long, steps_long) = allocations(&case(8.0), &output);
         assert!(
             steps_long > 3 * steps_short,
             "{steps_short} vs {steps_long} steps"

@@ -480,9 +480,14 @@ fn an_arm_at_rest_has_no_ender_displacement_whatever_its_rest_angles() {
         );
     let at_rest = spacearm::scenario::load_str(&text, "rest.toml").unwrap();
     for output in [spacearm::Output::Full, spacearm::Output::Ender] {
-        let sim =
-            spacearm::simulate_with(&at_rest, &spacearm::SimOptions { output }, &mut |_| true)
-                .unwrap();
+        let sim = spacearm::simulate_with(
+            &at_rest,
+            &spacearm::SimOptions {
+                output: output.clone(),
+            },
+            &mut |_| true,
+        )
+        .unwrap();
         for c in ["ender_dx", "ender_dy"] {
             let peak = sim
                 .trajectory

@@ -196,7 +196,7 @@ fn write_out(
                 if i > 0 {
                     w.write_all(b",")?;
                 }
-                crate::output::write_number(&mut w, x)?;
+                crate::timeseries::write_number(&mut w, x)?;
             }
             w.write_all(b"\n")?;
         }

@@ -51,13 +51,15 @@ pub fn stopped(stop: crate::runner::Stopped<CliError>, what: impl Fn(usize) -> S
     }
 }
 
-/// Simulate `model`, measuring the wall-clock time (s) it takes.
+/// Simulate `model` with `output`, measuring the wall-clock time (s) it takes.
 pub fn simulate_timed(
     model: &Model,
+    output: spacearm::Output,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<(spacearm::Simulation, f64), spacearm::SimError> {
     let start = std::time::Instant::now();
-    let sim = spacearm::simulate_with_progress(model, &mut |t| {
+    let options = spacearm::SimOptions { output };
+    let sim = spacearm::simulate_with(model, &options, &mut |t| {
         crate::interrupt::phase("integrating");
         progress(t) && crate::interrupt::requested().is_none()
     })?;

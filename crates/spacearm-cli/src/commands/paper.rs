@@ -40,6 +40,8 @@ struct Case {
     file: PathBuf,
     /// Its validated model; `model.name` is the case's directory name.
     model: Model,
+    /// Seconds spent reading the file and building the model.
+    building_s: f64,
 }
 
 /// A finished case: its summary and its displacement for the overview and the report.
@@ -60,8 +62,10 @@ struct IndexEntry {
     /// File name of the scenario it was run from.
     scenario: String,
     samples: usize,
-    ender_dx: PeakFinal,
-    ender_dy: PeakFinal,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ender_dx: Option<PeakFinal>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ender_dy: Option<PeakFinal>,
 }
 
 /// Run every case of the scenario directory into `args.out`, atomically as a whole.
@@ -89,11 +93,13 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
     crate::report::write(staging.path(), &models, &summaries).failure()?;
     let index_cases: Vec<_> = summaries
         .iter()
-        .map(|f| crate::view::index::IndexCase {
+        .zip(&cases)
+        .map(|(f, c)| crate::view::index::IndexCase {
             summary: &f.summary,
             t: &f.t,
             dx_mm: &f.dx_mm,
             dy_mm: &f.dy_mm,
+            timeseries: crate::timeseries::file_name(c.model.output.format),
         })
         .collect();
     crate::view::index::write(staging.path(), &index_cases).failure()?;
@@ -219,7 +225,9 @@ fn load_cases(dir: &Path) -> CliResult<Vec<Case>> {
 
     let mut cases: Vec<Case> = Vec::with_capacity(files.len());
     for file in files {
+        let start = std::time::Instant::now();
         let model = super::load_scenario(&file)?;
+        let building_s = start.elapsed().as_secs_f64();
         let name = &model.name;
         check_case_name(name).map_err(|why| {
             CliError::bad_input(anyhow!(
@@ -228,6 +236,12 @@ fn load_cases(dir: &Path) -> CliResult<Vec<Case>> {
                 escape(name)
             ))
         })?;
+        if !crate::timeseries::available(model.output.format) {
+            return Err(CliError::bad_input(anyhow!(
+                "{}: output.format: \"parquet\" needs a build with the cargo feature `parquet` (on by default)",
+                escape(&file.display().to_string())
+            )));
+        }
         // paper draws every case's figures and embeds them in the report
         if model.sample_count() < output::MIN_FIGURE_SAMPLES {
             return Err(CliError::bad_input(anyhow!(
@@ -249,7 +263,11 @@ fn load_cases(dir: &Path) -> CliResult<Vec<Case>> {
                 escape(&other.file.display().to_string())
             )));
         }
-        cases.push(Case { file, model });
+        cases.push(Case {
+            file,
+            model,
+            building_s,
+        });
     }
     Ok(cases)
 }
@@ -338,7 +356,8 @@ fn run_case(
 ) -> Result<Finished, TaskError<CliError>> {
     let model = &case.model;
     let mut shown_ms = 0;
-    let result = super::simulate_timed(model, &mut |t| {
+    let resumed = std::time::Instant::now();
+    let result = super::simulate_timed(model, spacearm::Output::Full, &mut |t| {
         if let Some(bar) = bar {
             let ms = progress::to_ms(t);
             bar.inc(ms.saturating_sub(shown_ms));
@@ -346,7 +365,7 @@ fn run_case(
         }
         !stop.should_stop()
     });
-    let (sim, wall_time_s) = match result {
+    let (sim, integrating_s) = match result {
         Ok(r) => r,
         Err(SimError::Cancelled { .. }) if stop.should_stop() => {
             return Err(TaskError::Cancelled);
@@ -357,8 +376,16 @@ fn run_case(
     std::fs::create_dir(&dir)
         .with_context(|| format!("cannot create `{}`", dir.display()))
         .failure()?;
-    let summary = write_case(&dir, model, &case.file, &sim, wall_time_s, true)?;
-    crate::view::write(&dir, model, &sim.trajectory, crate::view::Nav::Paper).failure()?;
+    let clock = output::Clock {
+        building_s: case.building_s,
+        resumed,
+        integrating_s,
+    };
+    let extras = output::Extras {
+        figures: true,
+        view: Some(crate::view::Nav::Paper),
+    };
+    let summary = write_case(&dir, model, &case.file, &sim, clock, extras, &mut |_| {})?;
     let (t, dx_mm, dy_mm) = crate::figures::displacement_mm(&sim).failure()?;
     Ok(Finished {
         summary,
@@ -387,11 +414,11 @@ fn print_table(summaries: &[Summary]) -> std::io::Result<()> {
             out,
             "{:<width$}  {:>13.4}  {:>13.4}  {:>12.4}  {:>8}  {:>8.3}",
             s.name,
-            s.ender_dx.peak_abs * 1e3,
-            s.ender_dy.peak_abs * 1e3,
-            s.ender_dy.last * 1e3,
+            s.ender_dx.map_or(f64::NAN, |p| p.peak_abs) * 1e3,
+            s.ender_dy.map_or(f64::NAN, |p| p.peak_abs) * 1e3,
+            s.ender_dy.map_or(f64::NAN, |p| p.last) * 1e3,
             s.solver.accepted_steps,
-            s.wall_time_s
+            s.timing.integrating_s
         )?;
     }
     out.flush()

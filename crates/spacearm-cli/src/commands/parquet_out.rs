@@ -1,4 +1,5 @@
-//! `results.parquet` for `spacearm sweep --parquet` (cargo feature `parquet`).
+//! `results.parquet` for `spacearm sweep --parquet` (cargo feature `parquet`, on by default;
+//! `timeseries.parquet` is [`crate::timeseries`]'s).
 //!
 //! Written from the finished `results.csv`, with the same columns and rows: `run` as INT64, the
 //! metrics as DOUBLE, `status` as a UTF-8 string; a parameter column is DOUBLE when every value

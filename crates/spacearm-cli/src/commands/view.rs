@@ -67,6 +67,16 @@ pub fn read_run(dir: &Path) -> CliResult<(Model, Trajectory)> {
     }
     let model = super::load_scenario(&scenario)?;
     let csv_path = dir.join(TIMESERIES);
+    let format = model.output.format;
+    if format != spacearm::columns::Format::Csv && !csv_path.exists() {
+        return Err(CliError::bad_input(anyhow!(
+            "`{}` holds {} (`[output] format = \"{}\"`); `spacearm view` reads {TIMESERIES}: \
+             draw the view while running (`spacearm run --view`) or run with --format csv",
+            dir.display(),
+            crate::timeseries::file_name(format),
+            format.name()
+        )));
+    }
     let text = std::fs::read_to_string(&csv_path)
         .with_context(|| format!("cannot read `{}`", csv_path.display()))
         .bad_input()?;

@@ -45,14 +45,15 @@ fn intro(models: &[&Model]) -> Vec<Block> {
 fn summary_table(models: &[&Model], cases: &[CaseData]) -> Block {
     let rows = cases
         .iter()
-        .map(|c| {
+        .filter_map(|c| {
             let s = &c.summary;
             let model = models.iter().find(|m| m.name == s.name).copied();
-            let dy = &s.metrics.ender_dy;
-            vec![
+            let metrics = s.metrics.as_ref()?;
+            let dy = &metrics.ender_dy;
+            Some(vec![
                 md_text(&s.name),
                 s.n_links.to_string(),
-                mm(s.metrics.ender_dx.peak_abs),
+                mm(metrics.ender_dx.peak_abs),
                 mm(dy.peak_abs),
                 mm(dy.final_offset),
                 settling(dy, 2),
@@ -63,7 +64,7 @@ fn summary_table(models: &[&Model], cases: &[CaseData]) -> Block {
                         m.damped_frequency_hz, m.damping_ratio
                     )
                 }),
-            ]
+            ])
         })
         .collect();
     table(

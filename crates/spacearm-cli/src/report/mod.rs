@@ -192,10 +192,10 @@ fn metrics_table(s: &Summary) -> Block {
             "settling time",
             "dominant frequencies",
         ],
-        vec![
-            r("ender_dx", &s.metrics.ender_dx),
-            r("ender_dy", &s.metrics.ender_dy),
-        ],
+        s.metrics
+            .as_ref()
+            .map(|m| vec![r("ender_dx", &m.ender_dx), r("ender_dy", &m.ender_dy)])
+            .unwrap_or_default(),
     )
 }
 

@@ -288,7 +288,10 @@ fn e1_rows(run: &Run<'_>) -> Vec<Row> {
         let Some((s, model)) = run.find(case) else {
             continue;
         };
-        let (dy, dx) = (&s.metrics.ender_dy, &s.metrics.ender_dx);
+        let Some(m) = &s.metrics else {
+            continue;
+        };
+        let (dy, dx) = (&m.ender_dy, &m.ender_dx);
         rows.push(row(
             "3.4.1",
             case,
@@ -326,16 +329,21 @@ fn e2_rows(run: &Run<'_>) -> Vec<Row> {
     let y_centre = |s: &Summary| {
         format!(
             "0 Hz (offset) and {}",
-            main_frequency(&s.metrics.ender_dy).map_or("—".into(), |f| format!("{f:.2} Hz"))
+            s.metrics
+                .as_ref()
+                .and_then(|m| main_frequency(&m.ender_dy))
+                .map_or("—".into(), |f| format!("{f:.2} Hz"))
         )
     };
-    if let Some((s, _)) = run.find("E2-I1") {
+    if let Some((s, _)) = run.find("E2-I1")
+        && let Some(m) = &s.metrics
+    {
         rows.push(row(
             "3.4.2",
             "E2-I1",
             "offset at 3 s: y / x",
             "7.5 mm / ≈ 0 mm",
-            format!("{} / {}", mm(s.metrics.ender_dy.final_offset), mm(s.metrics.ender_dx.final_offset)),
+            format!("{} / {}", mm(m.ender_dy.final_offset), mm(m.ender_dx.final_offset)),
             "the static deflection under the inertial force −m·a; an independent energy minimization gives the same (test paper_cases::excitation_2_settles_at_the_static_deflection). The paper's value needs softer joints (fits below). Our offset is +y because the base accelerates at (5, −5) m/s² and the arm feels −m·a (docs/model.md, difference 2)".into(),
         ));
         rows.push(row(
@@ -347,17 +355,20 @@ fn e2_rows(run: &Run<'_>) -> Vec<Row> {
             freq_note(run),
         ));
     }
-    if let Some((s, e2i3)) = run.find("E2-I3") {
+    if let Some((s, e2i3)) = run.find("E2-I3")
+        && let Some(m) = &s.metrics
+    {
         let bare = run
             .find("E2-I1")
-            .map_or(f64::NAN, |(s, _)| s.metrics.ender_dy.final_offset);
-        let ours = s.metrics.ender_dy.final_offset;
+            .and_then(|(s, _)| s.metrics.as_ref())
+            .map_or(f64::NAN, |m| m.ender_dy.final_offset);
+        let ours = m.ender_dy.final_offset;
         rows.push(row(
             "3.4.2",
             "E2-I3",
             "stabilizing time; offset y",
             "≈ 4 s; 11.5 mm",
-            format!("{}; {}", settling(&s.metrics.ender_dy, 2), mm(ours)),
+            format!("{}; {}", settling(&m.ender_dy, 2), mm(ours)),
             format!(
                 "offset: the static deflection with the target, {:.2}× the bare arm's (the paper's 11.5/7.5 = {:.2}×), so the paper's offsets are ≈ {:.2}× and {:.2}× ours; time: {}",
                 ours / bare,
@@ -393,7 +404,10 @@ fn e3_rows(run: &Run<'_>, e3_two_hz: Option<&SignalMetrics>) -> Vec<Row> {
         let Some((s, _)) = run.find(case) else {
             continue;
         };
-        let (dx, dy) = (&s.metrics.ender_dx, &s.metrics.ender_dy);
+        let Some(m) = &s.metrics else {
+            continue;
+        };
+        let (dx, dy) = (&m.ender_dx, &m.ender_dy);
         let two_hz = match (e3_two_hz, case) {
             (Some(m), "E3-I1") => format!(
                 "; with a 2 Hz base rotation it would be {} at 2 Hz (fits below)",

@@ -24,6 +24,8 @@ pub struct IndexCase<'a> {
     pub t: &'a [f64],
     pub dx_mm: &'a [f64],
     pub dy_mm: &'a [f64],
+    /// The file name of its time series (`timeseries.csv`, `.parquet` or `.npz`).
+    pub timeseries: &'a str,
 }
 
 /// Write `dir/index.html`.
@@ -40,20 +42,28 @@ pub fn render(cases: &[IndexCase]) -> String {
         let s = c.summary;
         let name = escape(&s.name);
         let href = format!("{}/{VIEW}", escape(&s.name));
-        let dy = &s.metrics.ender_dy;
+        // a case whose [output] lacks the ender columns has no metrics: dashes
+        let dash = || "–".to_string();
+        let mm = |p: Option<spacearm_study::summary::PeakFinal>| {
+            p.map_or_else(dash, |p| fixed(p.peak_abs * 1e3, 3))
+        };
+        let dy = s.metrics.as_ref().map(|m| &m.ender_dy);
         let mode = s.modes.first().map(|m| m.frequency_hz);
+        let file = escape(c.timeseries);
+        let kind = escape(c.timeseries.rsplit('.').next().unwrap_or("data"));
         let _ = writeln!(
             rows,
             "<tr data-case=\"{name}\"><td><a class=\"view\" href=\"{href}\">{name}</a></td>\
              <td><a href=\"{href}\" title=\"open the view\">{thumb}</a></td>\
              <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-             <td><a href=\"{name}/summary.json\">summary</a> · <a href=\"{name}/timeseries.csv\">csv</a></td></tr>",
-            fixed(s.ender_dx.peak_abs * 1e3, 3),
-            fixed(s.ender_dy.peak_abs * 1e3, 3),
-            fixed(dy.final_offset * 1e3, 3),
-            dy.settling_time
-                .map_or("not settled".into(), |t| fixed(t, 2)),
-            fixed(dy.main_frequency_hz(), 2),
+             <td><a href=\"{name}/summary.json\">summary</a> · <a href=\"{name}/{file}\">{kind}</a></td></tr>",
+            mm(s.ender_dx),
+            mm(s.ender_dy),
+            dy.map_or_else(dash, |dy| fixed(dy.final_offset * 1e3, 3)),
+            dy.map_or_else(dash, |dy| dy
+                .settling_time
+                .map_or("not settled".into(), |t| fixed(t, 2))),
+            dy.map_or_else(dash, |dy| fixed(dy.main_frequency_hz(), 2)),
             mode.map_or("–".into(), |f| fixed(f, 2)),
             thumb = thumbnail(c),
         );

@@ -563,7 +563,7 @@ impl Problem {
             let r = spacearm::simulate_at(
                 &model,
                 &spacearm::SimOptions {
-                    output: self.output,
+                    output: self.output.clone(),
                 },
                 &self.sim_times,
                 &mut |_| !stop(),

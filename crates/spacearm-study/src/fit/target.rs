@@ -6,8 +6,8 @@
 //! Paths that start with `modes`, `modes_captured`, `poles` or `poles_captured` are read from
 //! the `modes --json` document (the `tangent` rule, the same modes as `summary.json`'s), which
 //! needs no simulation; `metrics.*` needs a simulation with the ender output; any other path a
-//! full simulation and its summary. `wall_time_s` is not a target (it is not a function of the
-//! parameters).
+//! full simulation and its summary. `timing` (and the `wall_time_s` of earlier versions) is not
+//! a target (it is not a function of the parameters).
 
 use super::FitError;
 
@@ -91,7 +91,7 @@ impl Target {
         let source = match first {
             "modes" | "modes_captured" | "poles" | "poles_captured" => Source::Modes,
             "metrics" => Source::Metrics,
-            "wall_time_s" => {
+            "timing" | "wall_time_s" => {
                 return Err(bad(
                     metric,
                     "the wall time is not a function of the parameters",
@@ -238,6 +238,7 @@ mod tests {
             "a=nan",
             "a=x",
             "wall_time_s=1",
+            "timing.integrating_s=1",
             "a[x]=1",
             "a..b=1",
         ] {

@@ -9,7 +9,7 @@ use crate::checks::{positive, quoted};
 use crate::error::ModelError;
 use crate::friction::Friction;
 use crate::loads::{Load, LoadPulse, LoadTable, PulseShape};
-use crate::model::{Analysis, Capture, Joint, Link, Method, Model, Solver};
+use crate::model::{Analysis, Capture, Format, Joint, Link, Method, Model, OutputSettings, Solver};
 use crate::tables::LinearTable;
 
 use super::disturbance::disturbance;
@@ -40,6 +40,7 @@ impl Model {
             output_rate: spec.output_rate,
             solver: solver(spec, duration)?,
             analysis: analysis(spec, duration),
+            output: output(spec)?,
         };
         model.validate()?;
         Ok(model)
@@ -441,6 +442,27 @@ fn analysis(spec: &Scenario, duration: f64) -> Analysis {
         tail_is_default: a.tail.is_none(),
         max_frequency: a.max_frequency,
     }
+}
+
+/// `[output]`: the columns (checked by [`Model::validate`]) and the format by name.
+fn output(spec: &Scenario) -> Result<OutputSettings, ModelError> {
+    let o = spec.output.clone().unwrap_or_default();
+    let format = match o.format.as_deref() {
+        None => Format::default(),
+        Some(name) => Format::from_name(name).ok_or_else(|| {
+            ModelError::invalid(
+                "output.format",
+                format!(
+                    "unknown format \"{name}\"; expected one of {}",
+                    quoted(Format::NAMES)
+                ),
+            )
+        })?,
+    };
+    Ok(OutputSettings {
+        columns: o.columns,
+        format,
+    })
 }
 
 /// A 2-vector `[x, y]` (default zero); its components are checked by [`Model::validate`].

@@ -37,7 +37,14 @@ pub struct ScenarioError {
 const TABLE_ARRAYS: [&str; 5] = ["link", "joint", "load", "capture", "base.disturbance"];
 
 /// The (single) tables of a scenario file (`[solver]`, …), by key path.
-const TABLES: [&str; 5] = ["solver", "initial", "base", "base.rotation", "analysis"];
+const TABLES: [&str; 6] = [
+    "solver",
+    "initial",
+    "base",
+    "base.rotation",
+    "analysis",
+    "output",
+];
 
 /// Parse a scenario without validating it.
 pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {

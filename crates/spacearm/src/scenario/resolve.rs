@@ -8,12 +8,12 @@ use crate::disturbance::{Disturbance, Spectrum};
 use crate::drive::{Drive, Reference};
 use crate::friction::Friction;
 use crate::loads::{Load, LoadPulse};
-use crate::model::{Analysis, Capture, Joint, Link, Model, Solver};
+use crate::model::{Analysis, Capture, Joint, Link, Model, OutputSettings, Solver};
 
 use super::spec::{
     AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, DriveSpec, FrictionSpec,
     InitialSpec, JointSpec, LinkSpec, LoadSpec, LoadTableSpec, MotionSpec, MotionTableSpec,
-    ProfileSpec, RotationSpec, Scenario, SolverSpec,
+    OutputSpec, ProfileSpec, RotationSpec, Scenario, SolverSpec,
 };
 
 impl Model {
@@ -34,6 +34,7 @@ impl Model {
             loads: self.loads.iter().map(load_spec).collect(),
             captures: self.captures.iter().map(capture_spec).collect(),
             analysis: Some(analysis_spec(&self.analysis)),
+            output: output_spec(&self.output),
         }
     }
 
@@ -196,6 +197,15 @@ pub(super) fn capture_spec(c: &Capture) -> CaptureSpec {
         velocity: c.velocity.map(|v| v.to_vec()),
         angular_velocity: c.velocity.map(|_| c.angular_velocity),
     }
+}
+
+/// `[output]`, only when it differs from the default (every column, CSV), so that the resolved
+/// scenario of a file without it is unchanged.
+fn output_spec(o: &OutputSettings) -> Option<OutputSpec> {
+    (o != &OutputSettings::default()).then(|| OutputSpec {
+        columns: o.columns.clone(),
+        format: Some(o.format.name().into()),
+    })
 }
 
 /// `[analysis]`; `tail` only when it was given (its default follows the duration).

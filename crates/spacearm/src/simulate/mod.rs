@@ -35,7 +35,7 @@ mod rows;
 mod run;
 
 use crate::columns::{ENDER, Selection};
-use crate::error::SimError;
+use crate::error::{ModelError, SimError};
 use crate::model::Model;
 use crate::state::StateVec;
 
@@ -44,7 +44,7 @@ pub use pieces::{EVENT_RESOLUTION, event_times};
 use run::Run;
 
 /// What the output trajectory holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub enum Output {
     /// Every column of [`crate::columns::COLUMNS`]: state, ender kinematics, base motion, loads,
     /// torques by source and the energy balance (one extra evaluation of the model per sample).
@@ -53,20 +53,35 @@ pub enum Output {
     /// Only `t`, the joint angles and rates, `ender_dx` and `ender_dy` (kinematics only): for
     /// ensembles, sweeps and benchmarks.
     Ender,
+    /// The columns of a [`Selection`] (`[output] columns`, `spacearm run --columns`); each
+    /// sample computes only the stages they need.
+    Columns(Selection),
 }
 
 impl Output {
-    /// The columns of this output for an arm of `n` links.
-    pub fn selection(self, n: usize) -> Selection {
+    /// The columns of this output for an arm of `n` links (a [`Output::Columns`] selection as
+    /// it is: [`simulate_with`] refuses one made for another `n`).
+    pub fn selection(&self, n: usize) -> Selection {
         match self {
             Output::Full => Selection::all(n),
             Output::Ender => Selection::named(n, &ENDER),
+            Output::Columns(s) => s.clone(),
+        }
+    }
+
+    /// The output `model`'s `[output] columns` ask for: [`Output::Full`] when it names none.
+    pub fn of_model(model: &Model) -> Result<Output, SimError> {
+        match &model.output.columns {
+            None => Ok(Output::Full),
+            Some(names) => Selection::parse(model.n(), names)
+                .map(Output::Columns)
+                .map_err(|e| SimError::InvalidModel(crate::validation::columns_error(e))),
         }
     }
 }
 
 /// Options of [`simulate_with`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SimOptions {
     /// The output columns.
     pub output: Output,
@@ -173,8 +188,11 @@ pub struct Simulation {
 }
 
 /// Simulate `model` over [0, duration].
+///
+/// The output holds the columns of the model's `[output] columns` (every column when it names
+/// none).
 pub fn simulate(model: &Model) -> Result<Simulation, SimError> {
-    simulate_with(model, &SimOptions::default(), &mut |_| true)
+    simulate_with_progress(model, &mut |_| true)
 }
 
 /// Simulate `model`, calling `progress(t)` with the simulated time reached, about 200 times per
@@ -184,7 +202,8 @@ pub fn simulate_with_progress(
     model: &Model,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
-    simulate_with(model, &SimOptions::default(), progress)
+    let output = Output::of_model(model)?;
+    simulate_with(model, &SimOptions { output }, progress)
 }
 
 /// Simulate `model` with `options`, reporting progress as [`simulate_with_progress`] does.
@@ -231,6 +250,16 @@ fn run_at(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
     let selection = options.output.selection(model.n());
+    if selection.links() != model.n() {
+        return Err(SimError::InvalidModel(ModelError::invalid(
+            "output.columns",
+            format!(
+                "the selection was made for {} links but the arm has {}",
+                selection.links(),
+                model.n()
+            ),
+        )));
+    }
     // energy columns integrate the works too (2D + 4 components, D = N for a prescribed base,
     // N + 3 for a free one)
     let works = selection.needs() >= crate::columns::Stage::Energy;
