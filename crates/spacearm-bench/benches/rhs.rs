@@ -14,16 +14,29 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use spacearm::{BaseRotation, Data, Model, forward};
+use spacearm::{BaseRotation, Data, LoadPulse, Model, PulseShape, forward};
 
-/// Base rotation of Excitation 3 and a constant base acceleration (world frame, m/s²).
-fn moving_base(model: &mut Model) {
-    model.base.rotation = Some(BaseRotation {
-        rate_amplitude: 0.5,
-        frequency: 1.0,
-        phase: 0.0,
-    });
-    model.base.acceleration = [0.3, -0.2];
+/// `model` on the base rotation of Excitation 3 with a constant base acceleration (world frame,
+/// m/s²), and an ender pulse (N, N·m, world frame) acting on [0, 1) s; through the builder, so
+/// the variant is validated.
+fn moving_base(model: &Model) -> Model {
+    model
+        .to_builder()
+        .rotation(BaseRotation {
+            rate_amplitude: 0.5,
+            frequency: 1.0,
+            phase: 0.0,
+        })
+        .acceleration([0.3, -0.2])
+        .load(LoadPulse {
+            start: 0.0,
+            duration: 1.0,
+            force: [20.0, -10.0],
+            moment: 0.5,
+            shape: PulseShape::Rectangle,
+        })
+        .build()
+        .expect("a valid variant")
 }
 
 /// A 6-link arm from a fixed linear congruential sequence (no RNG crate; the same every run).
@@ -76,14 +89,12 @@ fn mid_motion(n: usize) -> (Vec<f64>, Vec<f64>) {
     (q, v)
 }
 
-fn bench_forward(c: &mut Criterion, name: &str, mut model: Model) {
-    moving_base(&mut model);
+fn bench_forward(c: &mut Criterion, name: &str, model: Model) {
+    let model = moving_base(&model);
     let n = model.n();
     let (q, v) = mid_motion(n);
     let mut d = Data::new(&model);
-    // an ender pulse in the world frame (N, N·m), as the simulator sets it per segment
-    d.force_w = [20.0, -10.0];
-    d.moment = 0.5;
+    // forward reads the ender pulse of the model at d.t (stage 1)
     let t = 0.37;
     d.t = t;
     d.q.copy_from_slice(&q);

@@ -85,10 +85,7 @@ pub(super) fn integrate<S: StateVec>(
             tb,
             y0,
             grid,
-            (
-                s.max_steps,
-                "raise solver.max_steps or loosen the tolerances",
-            ),
+            (s.max_steps, ADAPTIVE_ADVICE),
         ),
         Method::Radau5 => run(
             ImplicitRungeKutta::radau5()
@@ -101,10 +98,7 @@ pub(super) fn integrate<S: StateVec>(
             tb,
             y0,
             grid,
-            (
-                s.max_steps,
-                "raise solver.max_steps or loosen the tolerances",
-            ),
+            (s.max_steps, ADAPTIVE_ADVICE),
         ),
         Method::Rk4 => {
             // equal steps that land exactly on tb
@@ -129,6 +123,9 @@ pub(super) fn integrate<S: StateVec>(
         }
     }
 }
+
+/// What to change when an adaptive method needs more than `solver.max_steps` steps in a piece.
+const ADAPTIVE_ADVICE: &str = "raise solver.max_steps or loosen the tolerances";
 
 /// What to change when RK4 needs more than `solver.max_steps` steps in a piece.
 const RK4_ADVICE: &str = "raise solver.max_steps or lengthen solver.step";
