@@ -87,6 +87,11 @@ pub struct RunArgs {
 /// threads (except the measured `timing` of each summary). DIR is replaced as a whole and only on success:
 /// if any case fails, nothing is written and the exit code is that case's. At the end a table
 /// of the cases is printed to stdout.
+///
+/// With `--free`, the same cases are also run on a free-floating spacecraft (the cases of
+/// `--free-scenarios`, paired with the prescribed-base cases by name) into `DIR/free/<case>/`,
+/// and the report gains a section comparing the two bases case by case (first mode, peak and
+/// final offset, as a table and the figure `free_vs_prescribed.png`).
 #[derive(Debug, clap::Args)]
 pub struct PaperArgs {
     /// The output directory (created or replaced).
@@ -102,6 +107,15 @@ pub struct PaperArgs {
     /// Print nothing but errors: no progress bar, no table and no final message.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also run every case on a free-floating spacecraft and compare the two bases in the
+    /// report (see `--free-scenarios`).
+    #[arg(long)]
+    pub free: bool,
+    /// The directory of the free-floating cases, one per case of the scenario directory and of
+    /// the same `name`, each with `[base] free = true` [default: ./scenarios/free-floating if it
+    /// exists, else the paper's cases on a spacecraft shipped with the source].
+    #[arg(long, value_name = "FREE_DIR", requires = "free")]
+    pub free_scenarios: Option<PathBuf>,
 }
 
 /// Validate a scenario without simulating it.

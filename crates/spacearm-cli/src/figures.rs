@@ -423,3 +423,40 @@ pub fn overview(dir: &Path, title: &str, cases: &[OverviewCase]) -> Result<()> {
     }
     Ok(())
 }
+
+/// One case of the free-vs-prescribed figure: name, then t (s) and dy (mm) on the prescribed
+/// base, t (s) and dy (mm) on the free base, and the case's events.
+pub type FreeCase = (String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<Event>);
+
+/// `free_vs_prescribed.png` (and `.svg`): one panel per case, the ender's y displacement (base
+/// frame, mm) on the prescribed base and on the free-floating base, three columns, the y axes
+/// shared along each row, events marked.
+pub fn free_vs_prescribed(dir: &Path, cases: &[FreeCase]) -> Result<()> {
+    let panels: Vec<Panel> = cases
+        .iter()
+        .map(|(name, tp, dyp, tf, dyf, events)| Panel {
+            title: name.clone(),
+            x_label: "Time (s)".into(),
+            y_label: "Ender y (mm)".into(),
+            series: vec![
+                Series::new("prescribed base", tp.clone(), dyp.clone()),
+                Series::new("free-floating base", tf.clone(), dyf.clone()),
+            ],
+            events: events.clone(),
+        })
+        .collect();
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("free_vs_prescribed.{ext}"));
+        spacearm_plot::grid_with_style(
+            &path,
+            "Ender y displacement: the paper's prescribed base and a free-floating spacecraft",
+            &panels,
+            3,
+            GridStyle {
+                share_y_per_row: true,
+            },
+        )
+        .with_context(|| format!("cannot draw `{}`", path.display()))?;
+    }
+    Ok(())
+}

@@ -635,6 +635,155 @@ fn paper_runs_every_case_into_its_folder_with_an_index() {
     assert_no_leftovers(tmp.path());
 }
 
+/// `SMALL` named `name` on a light free-floating spacecraft (20 kg: the two bases differ
+/// clearly).
+fn small_free(name: &str) -> String {
+    format!(
+        "{}\n[base]\nfree = true\nmass = 20.0\ninertia = 1.0\nmount = [0.2, 0.0]\n",
+        small_with("name = \"small\"", &format!("name = \"{name}\""))
+    )
+}
+
+/// The cells of the Markdown table rows of `md` that start with `| name |`, after `heading`.
+fn table_row(md: &str, heading: &str, name: &str) -> Vec<String> {
+    let after = &md[md.find(heading).expect("the section")..];
+    let line = after
+        .lines()
+        .find(|l| l.starts_with(&format!("| {name} |")))
+        .unwrap_or_else(|| panic!("a row for {name} in {after}"));
+    line.trim_matches('|')
+        .split('|')
+        .map(|c| c.trim().to_string())
+        .collect()
+}
+
+#[test]
+fn paper_free_compares_each_case_with_its_free_floating_case() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = two_cases(tmp.path());
+    let free = tmp.path().join("free-scenarios");
+    std::fs::create_dir(&free).unwrap();
+    write(&free, "a.toml", &small_free("case-a"));
+    write(&free, "b.toml", &small_free("case-b"));
+    let out = tmp.path().join("paper");
+    let args = |free: &Path, out: &Path| -> Output {
+        run(&[
+            "paper",
+            "--scenarios",
+            s(&scenarios),
+            "--free",
+            "--free-scenarios",
+            s(free),
+            "--out",
+            s(out),
+        ])
+    };
+    let o = args(&free, &out);
+    assert!(o.status.success(), "stderr: {}", stderr(&o));
+    let top = entries(&out);
+    for e in ["free", "free_vs_prescribed.png", "free_vs_prescribed.svg"] {
+        assert!(top.contains(&e.to_string()), "{top:?}");
+    }
+    assert_eq!(entries(&out.join("free")), ["case-a", "case-b"]);
+    // the free cases are complete runs of a free base
+    let csv = std::fs::read_to_string(out.join("free/case-a/timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in ["base_x", "base_vx", "momentum_x", "angular_momentum"] {
+        assert!(header.split(',').any(|h| h == c), "{header}");
+    }
+    let summary: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("free/case-a/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(summary["free_base"].is_object(), "{summary}");
+    // index.json lists them
+    let index: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
+    let names: Vec<&str> = index["free_cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["case-a", "case-b"]);
+    // the report's section: one row per case whose numbers are the two summaries', and the
+    // first flexible mode of the light free base above the prescribed base's (the base's
+    // recoil shortens the arm's effective lever)
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let heading = "## The prescribed base against a free-floating spacecraft";
+    assert!(md.contains("![ender y displacement on the prescribed base and on the free-floating spacecraft](free_vs_prescribed.png)"), "{md}");
+    for case in ["case-a", "case-b"] {
+        let row = table_row(&md, heading, case);
+        assert_eq!(row.len(), 12, "{row:?}");
+        let (fixed_hz, free_hz): (f64, f64) = (row[1].parse().unwrap(), row[2].parse().unwrap());
+        assert!(free_hz > fixed_hz, "{row:?}");
+        let peak = |dir: &str| -> String {
+            let v: Value = serde_json::from_str(
+                &std::fs::read_to_string(out.join(dir).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            format!(
+                "{:.3} mm",
+                v["metrics"]["ender_dy"]["peak_abs"].as_f64().unwrap() * 1e3
+            )
+        };
+        assert_eq!(row[5], peak(case));
+        assert_eq!(row[6], peak(&format!("free/{case}")));
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(
+        html.matches("<img ").count(),
+        1 + 2 * 5 + 1,
+        "and the comparison"
+    );
+
+    // a case without its free-floating case, a free case of no case, a case that is not free,
+    // and --free-scenarios without --free: bad input, nothing written
+    let refused = |files: &[(&str, String)], needle: &str| {
+        let dir = tempfile::tempdir_in(tmp.path()).unwrap();
+        for (f, text) in files {
+            write(dir.path(), f, text);
+        }
+        let out = tmp.path().join("refused");
+        let o = args(dir.path(), &out);
+        assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{needle}: {}", stderr(&o));
+        assert!(!out.exists());
+    };
+    refused(
+        &[("a.toml", small_free("case-a"))],
+        "\"case-b\" has no free-floating case",
+    );
+    refused(
+        &[
+            ("a.toml", small_free("case-a")),
+            ("b.toml", small_free("case-b")),
+            ("c.toml", small_free("case-c")),
+        ],
+        "\"case-c\" is the name of no case",
+    );
+    refused(
+        &[
+            ("a.toml", small_free("case-a")),
+            (
+                "b.toml",
+                small_with("name = \"small\"", "name = \"case-b\""),
+            ),
+        ],
+        "base.free: a case of the free-floating directory",
+    );
+    let o = run(&[
+        "paper",
+        "--scenarios",
+        s(&scenarios),
+        "--free-scenarios",
+        s(&free),
+        "--out",
+        s(&tmp.path().join("no-free")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(&o));
+}
+
 #[test]
 fn paper_output_does_not_depend_on_the_number_of_threads() {
     let tmp = tempfile::tempdir().unwrap();

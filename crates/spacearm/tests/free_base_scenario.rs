@@ -236,3 +236,35 @@ fn the_builder_makes_the_free_base_of_the_file() {
     // and a variant keeps it
     assert_eq!(built.to_builder().build().unwrap(), from_file);
 }
+
+#[test]
+fn the_tumbling_capture_example_conserves_momentum() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/examples/free-floating-tumbling-capture.toml"
+    );
+    let model = scenario::load(std::path::Path::new(path)).unwrap();
+    let sim = simulate(&model).unwrap();
+    let [c] = &sim.captures[..] else {
+        panic!("one capture")
+    };
+    let target = &model.captures[0];
+    let v = target.velocity.unwrap();
+    // before the capture nothing moves: the ender is at (l₁ + l₂, 0), the system at rest
+    let r = [model.links.iter().map(|l| l.length).sum::<f64>(), 0.0];
+    let p_t = [target.mass * v[0], target.mass * v[1]];
+    let l_t = r[0] * p_t[1] - r[1] * p_t[0] + target.inertia * target.angular_velocity;
+    // the jump of the system's momentum is the target's (to rounding of ~1 N·s sums)
+    for k in 0..2 {
+        let jump = c.momentum_after.linear[k] - c.momentum_before.linear[k];
+        assert!((jump - p_t[k]).abs() < 1e-12, "{k}: {jump} vs {}", p_t[k]);
+    }
+    let jump = c.momentum_after.angular - c.momentum_before.angular;
+    assert!((jump - l_t).abs() < 1e-12, "{jump} vs {l_t}");
+    // the spacecraft recoils: its velocity and rate jump
+    assert!(c.base_velocity_after[1] < 0.0 && c.base_velocity_after[2] != 0.0);
+    // and the attitude loop brings it back near its attitude by the end
+    let angle = sim.trajectory.column("base_angle").unwrap();
+    let peak = angle.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    assert!(angle.last().unwrap().abs() < 0.1 * peak, "{peak}");
+}

@@ -23,8 +23,10 @@ use crate::cli::PaperArgs;
 use crate::error::{CliError, CliResult, ResultExt};
 use crate::input::escape;
 use crate::output::{self, write_case};
+use crate::report::FREE_DIR;
 use crate::runner::{self, TaskError};
 use crate::staging::Staging;
+use crate::view::Nav;
 use crate::{interrupt, progress};
 use spacearm_study::summary::{PeakFinal, SPACEARM_VERSION, Summary};
 
@@ -33,6 +35,10 @@ pub const INDEX: &str = "index.json";
 
 /// The paper's cases shipped with the source.
 const SHIPPED_SCENARIOS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper");
+
+/// The paper's cases on a free-floating spacecraft, shipped with the source (`--free`).
+const SHIPPED_FREE_SCENARIOS: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/free-floating");
 
 /// One case to simulate.
 struct Case {
@@ -68,12 +74,29 @@ struct IndexEntry {
     ender_dy: Option<PeakFinal>,
 }
 
+/// `index.json` with `--free`: the free-floating cases too (in `free/<name>/`).
+#[derive(Debug, Serialize)]
+struct IndexWithFree {
+    #[serde(flatten)]
+    index: Index,
+    free_cases: Vec<IndexEntry>,
+}
+
 /// Run every case of the scenario directory into `args.out`, atomically as a whole.
 pub fn paper(args: &PaperArgs) -> CliResult<()> {
     let scenarios = args.scenarios.clone().unwrap_or_else(default_scenarios);
     let cases = load_cases(&scenarios)?;
+    let free_cases = if args.free {
+        let dir = args
+            .free_scenarios
+            .clone()
+            .unwrap_or_else(default_free_scenarios);
+        load_free_cases(&dir, &cases, &scenarios)?
+    } else {
+        Vec::new()
+    };
     if !args.quiet {
-        for c in &cases {
+        for c in cases.iter().chain(&free_cases) {
             for w in super::sampling_warnings(&c.model) {
                 super::note(&w);
             }
@@ -83,14 +106,21 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
     interrupt::check()?;
     let staging = Staging::begin(&args.out, COMMAND)?;
 
-    let summaries = run_with_bar(&cases, staging.path(), args)?;
+    let (summaries, free_summaries) = run_with_bar(&cases, &free_cases, staging.path(), args)?;
 
     // the overview figure and the report
     interrupt::check()?;
     let models: Vec<&Model> = cases.iter().map(|c| &c.model).collect();
     draw_overview(staging.path(), &cases, &models, &summaries)?;
     interrupt::check()?;
-    crate::report::write(staging.path(), &models, &summaries).failure()?;
+    let free_models: Vec<&Model> = free_cases.iter().map(|c| &c.model).collect();
+    crate::report::write(
+        staging.path(),
+        &models,
+        &summaries,
+        (&free_models, &free_summaries),
+    )
+    .failure()?;
     let index_cases: Vec<_> = summaries
         .iter()
         .zip(&cases)
@@ -104,14 +134,26 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
         .collect();
     crate::view::index::write(staging.path(), &index_cases).failure()?;
     let summaries: Vec<Summary> = summaries.into_iter().map(|f| f.summary).collect();
+    let free_summaries: Vec<Summary> = free_summaries.into_iter().map(|f| f.summary).collect();
 
     // the index, then put the whole directory in place
-    output::write_json(&staging.path().join(INDEX), &index(&cases, &summaries)).failure()?;
+    let index = index(&cases, &summaries);
+    let path = staging.path().join(INDEX);
+    if args.free {
+        let free_cases = index_entries(&free_cases, &free_summaries);
+        output::write_json(&path, &IndexWithFree { index, free_cases }).failure()?;
+    } else {
+        output::write_json(&path, &index).failure()?;
+    }
     let shown = staging.target().display().to_string();
     staging.commit()?;
 
     if !args.quiet {
         print_table(&summaries).failure()?;
+        if !free_summaries.is_empty() {
+            println!("free-floating base ({FREE_DIR}/):");
+            print_table(&free_summaries).failure()?;
+        }
         super::note(&format!(
             "paper: {} cases -> {}",
             summaries.len(),
@@ -121,27 +163,41 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
     Ok(())
 }
 
-/// Every case on the parallel runner under one bar over the simulated time of all cases.
-fn run_with_bar(cases: &[Case], out: &Path, args: &PaperArgs) -> CliResult<Vec<Finished>> {
-    let total_s: f64 = cases.iter().map(|c| c.model.duration).sum();
+/// Every case, then every free-floating case into `out/free/`, on the parallel runner under
+/// one bar over the simulated time of all of them.
+fn run_with_bar(
+    cases: &[Case],
+    free_cases: &[Case],
+    out: &Path,
+    args: &PaperArgs,
+) -> CliResult<(Vec<Finished>, Vec<Finished>)> {
+    let total_s: f64 = cases
+        .iter()
+        .chain(free_cases)
+        .map(|c| c.model.duration)
+        .sum();
     let bar = progress::bar(total_s, args.quiet, "paper");
     if let Some(bar) = &bar {
         bar.set_message(format!("0/{} cases", cases.len()));
     }
     let jobs = runner::threads(args.jobs, cases.len());
-    let summaries = run_all(cases, out, jobs, bar.as_ref());
+    let summaries = run_all(cases, out, jobs, bar.as_ref(), Nav::Paper)
+        .map_err(|stop| stopped(stop, cases, bar.as_ref()))?;
+    // the free-floating cases, into free/<name>/ (their viewers stand alone)
+    let free_summaries = if free_cases.is_empty() {
+        Vec::new()
+    } else {
+        let dir = out.join(FREE_DIR);
+        std::fs::create_dir(&dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))
+            .failure()?;
+        run_all(free_cases, &dir, jobs, bar.as_ref(), Nav::Alone)
+            .map_err(|stop| stopped(stop, free_cases, bar.as_ref()))?
+    };
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    summaries.map_err(|stop| {
-        super::stopped(stop, |i| {
-            format!(
-                "case {} ({})",
-                escape(&cases[i].model.name),
-                escape(&cases[i].file.display().to_string())
-            )
-        })
-    })
+    Ok((summaries, free_summaries))
 }
 
 /// `overview.{png,svg}`: every case's ender displacement with its events.
@@ -171,22 +227,98 @@ fn draw_overview(
 fn index(cases: &[Case], summaries: &[Summary]) -> Index {
     Index {
         spacearm_version: SPACEARM_VERSION,
-        cases: cases
-            .iter()
-            .zip(summaries)
-            .map(|(c, s)| IndexEntry {
-                name: s.name.clone(),
-                scenario: c
-                    .file
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-                samples: s.samples,
-                ender_dx: s.ender_dx,
-                ender_dy: s.ender_dy,
-            })
-            .collect(),
+        cases: index_entries(cases, summaries),
     }
+}
+
+/// The entries of `index.json` for `cases` and their summaries.
+fn index_entries(cases: &[Case], summaries: &[Summary]) -> Vec<IndexEntry> {
+    cases
+        .iter()
+        .zip(summaries)
+        .map(|(c, s)| IndexEntry {
+            name: s.name.clone(),
+            scenario: c
+                .file
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            samples: s.samples,
+            ender_dx: s.ender_dx,
+            ender_dy: s.ender_dy,
+        })
+        .collect()
+}
+
+/// The error of a stopped run of `cases`, naming the case that failed.
+fn stopped(stop: runner::Stopped<CliError>, cases: &[Case], bar: Option<&ProgressBar>) -> CliError {
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    super::stopped(stop, |i| {
+        format!(
+            "case {} ({})",
+            escape(&cases[i].model.name),
+            escape(&cases[i].file.display().to_string())
+        )
+    })
+}
+
+/// `./scenarios/free-floating` if it exists, else the free-floating cases shipped with the
+/// source.
+fn default_free_scenarios() -> PathBuf {
+    let local = Path::new("scenarios").join("free-floating");
+    if local.is_dir() {
+        local
+    } else {
+        PathBuf::from(SHIPPED_FREE_SCENARIOS)
+    }
+}
+
+/// Load the free-floating cases of `dir` (as [`load_cases`]) and pair them with `cases`: each
+/// has a free base and the name of one case of `cases`, and each case of `cases` has one.
+fn load_free_cases(dir: &Path, cases: &[Case], scenarios: &Path) -> CliResult<Vec<Case>> {
+    // the free cases go to free/: no prescribed case may be called so
+    if let Some(c) = cases
+        .iter()
+        .find(|c| c.model.name.eq_ignore_ascii_case(FREE_DIR))
+    {
+        return Err(CliError::bad_input(anyhow!(
+            "{}: name: {:?} is the folder of the free-floating cases with --free; rename the case",
+            escape(&c.file.display().to_string()),
+            escape(&c.model.name)
+        )));
+    }
+    let free = load_cases(dir)?;
+    for f in &free {
+        let shown = f.file.display().to_string();
+        let file = escape(&shown);
+        if f.model.free_base.is_none() {
+            return Err(CliError::bad_input(anyhow!(
+                "{file}: base.free: a case of the free-floating directory `{}` needs a free-floating base ([base] free = true)",
+                escape(&dir.display().to_string())
+            )));
+        }
+        if !cases.iter().any(|c| c.model.name == f.model.name) {
+            return Err(CliError::bad_input(anyhow!(
+                "{file}: name: {:?} is the name of no case of `{}`; each free-floating case is compared with the prescribed-base case of its name",
+                escape(&f.model.name),
+                escape(&scenarios.display().to_string())
+            )));
+        }
+    }
+    if let Some(c) = cases
+        .iter()
+        .find(|c| !free.iter().any(|f| f.model.name == c.model.name))
+    {
+        return Err(CliError::bad_input(anyhow!(
+            "{}: name: the case {:?} has no free-floating case of that name in `{}`",
+            escape(&c.file.display().to_string()),
+            escape(&c.model.name),
+            escape(&dir.display().to_string())
+        )));
+    }
+    Ok(free)
 }
 
 /// `./scenarios/paper` if it exists, else the cases shipped with the source.
@@ -324,6 +456,7 @@ fn run_all(
     out: &Path,
     jobs: usize,
     bar: Option<&ProgressBar>,
+    nav: Nav,
 ) -> Result<Vec<Finished>, runner::Stopped<CliError>> {
     let finished = AtomicUsize::new(0);
     let mut done = Vec::with_capacity(cases.len());
@@ -332,7 +465,7 @@ fn run_all(
         jobs,
         cases.len(),
         |i, stop| {
-            let r = run_case(&cases[i], out, bar, stop);
+            let r = run_case(&cases[i], out, bar, stop, nav);
             let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(bar) = bar {
                 bar.set_message(format!("{k}/{} cases", cases.len()));
@@ -353,6 +486,7 @@ fn run_case(
     out: &Path,
     bar: Option<&ProgressBar>,
     stop: &runner::Stop<'_>,
+    nav: Nav,
 ) -> Result<Finished, TaskError<CliError>> {
     let model = &case.model;
     let mut shown_ms = 0;
@@ -383,7 +517,7 @@ fn run_case(
     };
     let extras = output::Extras {
         figures: true,
-        view: Some(crate::view::Nav::Paper),
+        view: Some(nav),
     };
     let summary = write_case(&dir, model, &case.file, &sim, clock, extras, &mut |_| {})?;
     let (t, dx_mm, dy_mm) = crate::figures::displacement_mm(&sim).failure()?;

@@ -8,6 +8,7 @@
 //! Names from scenario files are escaped ([`render::md_text`]) so they are shown, never
 //! interpreted as Markdown or HTML.
 
+mod free;
 mod general;
 mod paper;
 mod render;
@@ -19,6 +20,7 @@ use spacearm::Model;
 use spacearm::modes::{Mode, modes, modes_captured};
 use spacearm_study::summary::{SignalMetrics, Summary};
 
+pub use free::FREE_DIR;
 pub use render::md_text;
 
 /// A simulated case, as the report and the overview need it: its summary and its displacement
@@ -78,13 +80,21 @@ pub fn overview_title(models: &[&Model]) -> &'static str {
 }
 
 /// Write `report.md` and `report.html` into `dir`, which already holds the case folders and
-/// `overview.png`.
-pub fn write(dir: &Path, models: &[&Model], cases: &[CaseData]) -> Result<()> {
-    let (blocks, title) = if is_paper_run(models) {
+/// `overview.png`; with free-floating cases (`free`: their models and data, `paper --free`) the
+/// report ends with their comparison with the prescribed base ([`free::section`]), whose figure
+/// is drawn into `dir` too.
+pub fn write(
+    dir: &Path,
+    models: &[&Model],
+    cases: &[CaseData],
+    free: (&[&Model], &[CaseData]),
+) -> Result<()> {
+    let (mut blocks, title) = if is_paper_run(models) {
         (paper::build(models, cases)?, "spacearm reproduction report")
     } else {
         (general::build(models, cases)?, "spacearm report")
     };
+    blocks.extend(free::section(dir, models, cases, free.0, free.1)?);
     let md = dir.join("report.md");
     std::fs::write(&md, render::markdown(&blocks))
         .with_context(|| format!("cannot write `{}`", md.display()))?;
