@@ -184,6 +184,15 @@ impl Drive {
         }
     }
 
+    /// The feedback gains (k_p, k_d) of the unsaturated law, as the linear model about rest
+    /// sees them: a PD drive's, (0, 0) for a torque table (an open-loop input).
+    pub fn gains(&self) -> (f64, f64) {
+        match *self {
+            Drive::Pd { kp, kd, .. } => (kp, kd),
+            Drive::Table(_) => (0.0, 0.0),
+        }
+    }
+
     /// The times where the drive's torque or its derivatives jump (s): a profile's start and
     /// end, a table's times.
     pub fn events(&self) -> Vec<f64> {

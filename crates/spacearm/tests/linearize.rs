@@ -499,3 +499,48 @@ fn an_arm_at_rest_has_no_ender_displacement_whatever_its_rest_angles() {
         }
     }
 }
+
+#[test]
+fn a_pd_drive_enters_the_linear_model_as_stiffness_and_damping() {
+    let link = "[[link]]\nlength = 0.15\ncom = 0.075\nmass = 2.0\ninertia = 0.04\n";
+    let load = |joints: &str| {
+        spacearm::scenario::load_str(
+            &format!("duration = 1.0\noutput_rate = 100.0\n{link}{link}{joints}{joints}"),
+            "drive.toml",
+        )
+        .unwrap()
+    };
+    // a PD drive holding rest equals a spring and a damper of its gains
+    let driven = load(
+        "[[joint]]\nstiffness = 50.0\n[joint.drive]\nmodel = \"pd\"\nkp = 200.0\nkd = 0.6\ntarget = 0.0\n",
+    );
+    let sprung = load(
+        "[[joint]]\nstiffness = 250.0\nfriction = { model = \"viscous-coulomb\", viscous = 0.6 }\n",
+    );
+    let (a, b) = (
+        linearize(&driven, Linearization::Tangent, Attached::Bare).unwrap(),
+        linearize(&sprung, Linearization::Tangent, Attached::Bare).unwrap(),
+    );
+    assert!((&a.a - &b.a).abs().max() < 1e-9 * b.a.abs().max());
+    assert_eq!(a.stiffness, b.stiffness);
+    // and the state matrix is the tangent of the nonlinear dynamics (drive included)
+    let n = driven.n();
+    let h = 1e-6;
+    for j in 0..2 * n {
+        let mut plus = vec![0.0; 2 * n];
+        plus[j] = h;
+        let mut minus = vec![0.0; 2 * n];
+        minus[j] = -h;
+        let fp = accel(&driven, &plus[..n], &plus[n..], 0.0, [0.0; 2], [0.0; 3]);
+        let fm = accel(&driven, &minus[..n], &minus[n..], 0.0, [0.0; 2], [0.0; 3]);
+        for i in 0..n {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            let lin = a.a[(n + i, j)];
+            assert!(
+                (fd - lin).abs() < 1e-5 * lin.abs().max(1.0),
+                "A[{}][{j}]: {fd} vs {lin}",
+                n + i
+            );
+        }
+    }
+}

@@ -77,15 +77,15 @@ pub fn linearize(
     free_base::mass_matrix(model, &mut d);
     let m_full = DMatrix::from_row_slice(dim, dim, &d.free.mass_matrix);
 
-    // K, C: the attitude controller on θ₀, the joints on θ
+    // K, C: the attitude controller on θ₀, the joints (springs, friction, PD drives) on θ
     let (kp, kd) = fb.attitude.map_or((0.0, 0.0), |a| (a.kp, a.kd));
     let k_full: Vec<f64> = [0.0, 0.0, kp]
         .into_iter()
-        .chain(model.joints.iter().map(|j| j.stiffness))
+        .chain(model.joints.iter().map(crate::linearize::joint_stiffness))
         .collect();
     let c_full: Vec<f64> = [0.0, 0.0, kd]
         .into_iter()
-        .chain(model.joints.iter().map(|j| rule.damping(&j.friction)))
+        .chain(model.joints.iter().map(|j| rule.joint_damping(j)))
         .collect();
     let g = input_matrix(model, &mut d);
 

@@ -11,7 +11,7 @@
 //! With x = (δθ, θ̇) = (θ − θ_rest, θ̇), first order in x and in the inputs u:
 //!
 //! ```text
-//! M δθ̈ + C δθ̇ + K δθ = G u          M = M(θ_rest),  K = diag(kᵢ),  C = diag(cᵢ)
+//! M δθ̈ + C δθ̇ + K δθ = G u          M = M(θ_rest),  K = diag(kᵢ + k_p,i),  C = diag(cᵢ + k_d,i)
 //!
 //! A = [[0, I], [−M⁻¹K, −M⁻¹C]]       B = [[0], [M⁻¹G]]
 //! C_y = [[I, 0], [J_E, 0]]            D = 0
@@ -34,6 +34,14 @@
 //! differences of [`crate::forward`]). The outputs are `theta{i}` (δθᵢ, rad) and `ender_dx`,
 //! `ender_dy` (the ender's displacement from its rest position in the base frame, m, through the
 //! ender Jacobian J_E at rest).
+//!
+//! # Joint drives
+//!
+//! A PD drive (`[joint.drive] model = "pd"`) adds its gains to the joint: K gets k_p, C gets
+//! k_d (the unsaturated law; τ_ref's feed-forward and the reference are inputs that are not
+//! modelled). A torque table is an open-loop input and adds nothing. The operating point stays
+//! θ_rest: with a drive whose target differs from θ_rest the arm's equilibrium is elsewhere, and
+//! the model is its tangent at rest, not about that equilibrium.
 //!
 //! # Friction
 //!
@@ -119,6 +127,12 @@ impl Linearization {
             Linearization::Equivalent { amplitude } => Some(amplitude),
             _ => None,
         }
+    }
+
+    /// The damping (N·m·s/rad) of `joint` in the linear model: its friction law's viscous
+    /// coefficient by this rule plus its PD drive's k_d.
+    pub fn joint_damping(&self, joint: &crate::Joint) -> f64 {
+        self.damping(&joint.friction) + joint.drive.as_ref().map_or(0.0, |d| d.gains().1)
     }
 
     /// The viscous coefficient (N·m·s/rad) this rule gives `law`.
@@ -290,6 +304,12 @@ pub struct RigidMode {
     pub shape: Vec<f64>,
 }
 
+/// The stiffness (N·m/rad) of `joint` in the linear model: its spring's k plus its PD drive's
+/// k_p.
+pub fn joint_stiffness(joint: &crate::Joint) -> f64 {
+    joint.stiffness + joint.drive.as_ref().map_or(0.0, |d| d.gains().0)
+}
+
 /// The links of the chosen arm (targets merged for [`Attached::Captured`]).
 pub fn links_of(model: &Model, attached: Attached) -> Result<Vec<Link>, LinearizeError> {
     let mut links = model.links.clone();
@@ -384,11 +404,11 @@ pub fn linearize(
     let mass = DMatrix::from_row_slice(n, n, &d.mass_matrix);
     let stiffness = DMatrix::from_diagonal(&DVector::from_iterator(
         n,
-        model.joints.iter().map(|j| j.stiffness),
+        model.joints.iter().map(joint_stiffness),
     ));
     let damping = DMatrix::from_diagonal(&DVector::from_iterator(
         n,
-        model.joints.iter().map(|j| rule.damping(&j.friction)),
+        model.joints.iter().map(|j| rule.joint_damping(j)),
     ));
     let g = input_forces(model, &mut d);
     // M⁻¹ [K, C, G] by Cholesky
