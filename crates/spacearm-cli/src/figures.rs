@@ -100,7 +100,7 @@ fn column<'a>(sim: &'a Simulation, name: &str) -> Result<&'a [f64]> {
 fn joint_figures(dir: &Path, model: &Model, sim: &Simulation, events: &[Event]) -> Result<()> {
     let t = column(sim, "t")?.to_vec();
     let name = &model.name;
-    let angles: Vec<Series> = (1..=model.n())
+    let mut angles: Vec<Series> = (1..=model.n())
         .map(|i| {
             let y = column(sim, &format!("theta{i}"))?
                 .iter()
@@ -109,6 +109,15 @@ fn joint_figures(dir: &Path, model: &Model, sim: &Simulation, events: &[Event]) 
             Ok(Series::new(format!("θ{i}"), t.clone(), y))
         })
         .collect::<Result<_>>()?;
+    // the base angle θ₀ too when it is a result (a free base) or a measurement (a replayed
+    // motion); the paper's figures stay as they were
+    if model.free_base.is_some() || model.base.motion.is_some() {
+        let y = column(sim, "base_angle")?
+            .iter()
+            .map(|x| x.to_degrees())
+            .collect();
+        angles.push(Series::new("θ₀ (base)", t.clone(), y));
+    }
     for ext in ["png", "svg"] {
         let path = dir.join(format!("angles.{ext}"));
         spacearm_plot::time_series_with_events(
@@ -121,13 +130,17 @@ fn joint_figures(dir: &Path, model: &Model, sim: &Simulation, events: &[Event]) 
         )
         .with_context(|| format!("cannot draw `{}`", path.display()))?;
     }
-    let sources = [
+    let mut sources = vec![
         ("spring", "tau_spring"),
         ("friction", "tau_friction"),
         ("load", "tau_load"),
         ("base", "tau_base"),
         ("Coriolis", "tau_coriolis"),
     ];
+    // the drives' torques when there are drives (the paper's figures stay as they were)
+    if model.joints.iter().any(|j| j.drive.is_some()) {
+        sources.push(("drive", "tau_drive"));
+    }
     let panels: Vec<Panel> = (1..=model.n())
         .map(|i| {
             let series = sources

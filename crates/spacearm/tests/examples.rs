@@ -1,0 +1,94 @@
+//! The scenarios of `scenarios/examples/` (docs/examples.md) load from their files (table files
+//! beside them) and do what their comments and the docs say.
+
+use spacearm::{Simulation, Trajectory, load, simulate};
+
+fn run(name: &str) -> Simulation {
+    let path = format!(
+        "{}/../../scenarios/examples/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    simulate(&load(&path).unwrap_or_else(|e| panic!("{e}"))).unwrap()
+}
+
+fn col<'a>(tr: &'a Trajectory, name: &str) -> &'a [f64] {
+    tr.column(name).unwrap()
+}
+
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+#[test]
+fn the_slew_saturates_its_drive_and_settles_at_90_degrees() {
+    let sim = run("slew");
+    let tr = &sim.trajectory;
+    let (theta1, tau) = (col(tr, "theta1"), col(tr, "tau_drive1"));
+    assert!((theta1[theta1.len() - 1] - std::f64::consts::FRAC_PI_2).abs() < 1e-4);
+    // at the limit for a while, never past it
+    assert!(max_abs(tau) <= 2.5);
+    assert!(tau.iter().filter(|x| x.abs() == 2.5).count() > 100);
+    // it overshoots (1.65° measured) and comes back
+    let peak = theta1.iter().fold(f64::MIN, |m, &x| m.max(x));
+    assert!(
+        peak.to_degrees() > 91.0 && peak.to_degrees() < 92.5,
+        "{}",
+        peak.to_degrees()
+    );
+}
+
+#[test]
+fn the_free_floating_slew_turns_the_base_back_and_keeps_the_momentum() {
+    let sim = run("slew-free-floating");
+    let tr = &sim.trajectory;
+    let base = col(tr, "base_angle");
+    // measured: −23.2° at most, −23.04° at the end, the arm at +90°
+    assert!((base[base.len() - 1].to_degrees() + 23.04).abs() < 0.05);
+    assert!(max_abs(col(tr, "angular_momentum")) < 1e-12);
+}
+
+#[test]
+fn the_saturated_pd_stops_the_captured_target() {
+    let sim = run("capture-stabilization");
+    let tr = &sim.trajectory;
+    assert!(max_abs(col(tr, "tau_drive1")) <= 3.0);
+    let dy = col(tr, "ender_dy");
+    // 3.0 mm at the peak, back within 2 % of it over the last second
+    assert!((max_abs(dy) - 3.03e-3).abs() < 0.05e-3, "{}", max_abs(dy));
+    let last_second = &dy[dy.len() - 1000..];
+    assert!(max_abs(last_second) < 0.02 * max_abs(dy));
+}
+
+#[test]
+fn the_telemetry_replay_follows_the_table() {
+    let sim = run("telemetry-replay");
+    let tr = &sim.trajectory;
+    // the base angle at the table's times is the table's (the spline interpolates)
+    let (t, angle) = (col(tr, "t"), col(tr, "base_angle"));
+    let k = t.iter().position(|&x| (x - 2.5).abs() < 1e-12).unwrap();
+    let expect = 0.02 * (2.0 * std::f64::consts::PI * 1.5 * 2.5f64).sin() * (-0.25f64).exp();
+    assert!(
+        (angle[k] - (expect * 1e5).round() / 1e5).abs() < 1e-12,
+        "{}",
+        angle[k]
+    );
+    // the push (40 N over 1.2–1.8 s) is the load
+    let fy = col(tr, "load_fy");
+    let k = t.iter().position(|&x| (x - 1.5).abs() < 1e-12).unwrap();
+    assert_eq!(fy[k], 40.0);
+}
+
+#[test]
+fn the_stiff_joints_run_with_the_implicit_method() {
+    let sim = run("stiff-joints");
+    assert!(
+        sim.stats.accepted_steps < 1000,
+        "{}",
+        sim.stats.accepted_steps
+    );
+    // the push holds the ender 0.112 mm off its rest
+    let tr = &sim.trajectory;
+    let (t, dy) = (col(tr, "t"), col(tr, "ender_dy"));
+    let k = t.iter().position(|&x| (x - 1.0).abs() < 1e-12).unwrap();
+    assert!((dy[k] - 0.1125e-3).abs() < 0.001e-3, "{}", dy[k]);
+}
