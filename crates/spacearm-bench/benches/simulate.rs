@@ -61,6 +61,22 @@ fn e1_i1(c: &mut Criterion) {
             b.iter(|| spacearm::simulate(black_box(&m)).expect("E1-I1 runs"))
         });
     }
+    // the lean output: t, θ, θ̇, ender_dx, ender_dy (Output::Ender) at 1 kHz
+    if let Some(p) = bench::cheapest_for(&sweep, 1e-9) {
+        let m = p.apply(&model);
+        let lean = spacearm::SimOptions {
+            output: spacearm::Output::Ender,
+        };
+        group.bench_function(
+            format!("error 1e-9 m ({}), t θ θ̇ ender_dx ender_dy", p.label()),
+            |b| {
+                b.iter(|| {
+                    spacearm::simulate_with(black_box(&m), &lean, &mut |_| true)
+                        .expect("E1-I1 runs")
+                })
+            },
+        );
+    }
     group.finish();
 }
 
@@ -125,5 +141,38 @@ fn ensemble_run(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, e1_i1, paper_cases, ensemble_run);
+/// Building a 600 s broad-band disturbance (E5-I1's 0–10 Hz band, K = 8192 components, 13 500
+/// Chebyshev segments) against integrating the run it drives (lean output at 1 kHz): the
+/// building should cost at most a tenth of the integration.
+fn disturbance_table(c: &mut Criterion) {
+    let path = bench::paper_dir().join("E5-I1.toml");
+    let text = std::fs::read_to_string(&path).expect("E5-I1.toml is shipped");
+    let mut spec = spacearm::scenario::load_str(&text, &path.to_string_lossy())
+        .expect("E5-I1 is valid")
+        .to_scenario();
+    spec.duration = 600.0;
+    let model = spacearm::Model::new(&spec).expect("E5-I1 over 600 s is valid");
+    let d = &model.base.disturbances[0];
+    eprintln!(
+        "E5-I1 600 s: K = {} components, tabulated: {}",
+        d.component_count(),
+        d.is_tabulated()
+    );
+    let mut group = c.benchmark_group("E5-I1 600 s");
+    group.sample_size(10);
+    group.bench_function("build the model (disturbance table)", |b| {
+        b.iter(|| spacearm::Model::new(black_box(&spec)).expect("valid"))
+    });
+    let options = spacearm::SimOptions {
+        output: spacearm::Output::Ender,
+    };
+    group.bench_function("integrate (Output::Ender, 1 kHz)", |b| {
+        b.iter(|| {
+            spacearm::simulate_with(black_box(&model), &options, &mut |_| true).expect("runs")
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, e1_i1, paper_cases, ensemble_run, disturbance_table);
 criterion_main!(benches);

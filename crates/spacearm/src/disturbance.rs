@@ -53,7 +53,26 @@
 //! precision. The series join with jumps of that size only, so the base motion is smooth as far
 //! as the integrator can tell. The table holds 48 numbers per segment; it is built only while
 //! S ≤ [`MAX_SEGMENTS`] (T·f_hi ≤ about 14 600 Hz·s), else the exact sums are used. Building it
-//! costs 16·S exact evaluations (E5: 180 segments, 1 ms).
+//! costs 48 FFTs (below).
+//!
+//! ## Building the table: one FFT per Chebyshev node
+//!
+//! The segments are L = 1/(M·Δf) long, with M the smallest 2^a 3^b 5^c such that
+//! L ≤ 2·[`CHEBYSHEV_REACH`]/(2π f_hi). The i-th Chebyshev point of segment j is then
+//! t = jL + τ_i (τ_i = L(1 + ξ_i)/2), and since Δf·L = 1/M,
+//!
+//! ```text
+//! Σ_k C_k e^{iω_k t} = e^{2πi f₀ t} · Σ_k D_k e^{2πi kj/M},   D_k = C_k e^{2πi kΔf τ_i},  C_k = A_k e^{iφ_k}
+//! ```
+//!
+//! an inverse DFT of size M over k (M > K, since M·Δf ≥ 2π f_hi/2.8 > f_hi − f_lo). The real
+//! parts of the three such sums with weights 1, iω_k and −i/ω_k are x, ẋ and the raw ∫x at every
+//! segment at once: 48 FFTs of size M ≈ 2.2·f_hi/Δf instead of 16·S·K exact evaluations (for a
+//! 600 s run of 0–10 Hz: 13 500 segments, K = 8192, M = 18 432 — milliseconds instead of
+//! seconds). The components, and so the realization and its PSD, are those above; only the
+//! rounding differs (an FFT errs by about ε·log₂M of Σ_k A_k, the recurrence by up to K·ε). A
+//! grid of one component (M could be far larger than S) takes the exact sums at the points, as
+//! does a segment count above [`MAX_SEGMENTS`] (then no table at all).
 
 use std::f64::consts::TAU;
 
@@ -407,34 +426,61 @@ struct Table {
     coefficients: Vec<[[f64; CHEBYSHEV_POINTS]; 3]>,
     /// The raw integral series at t = 0, so that the tabulated integral is exactly zero there.
     integral_at_zero: f64,
+    /// True when the points were computed by FFT (module docs), false by the exact sums.
+    by_fft: bool,
 }
 
 impl Table {
-    /// Sample `exact` at the Chebyshev points of every segment of [0, end] and fit the series.
-    fn build(end: f64, f_hi: f64, exact: impl Fn(f64) -> [f64; 3]) -> Option<Table> {
-        let half = CHEBYSHEV_REACH / (TAU * f_hi);
-        let segments = (end / (2.0 * half)).ceil().max(1.0);
-        if segments > MAX_SEGMENTS as f64 {
-            return None;
-        }
-        let segments = segments as usize;
-        let length = end / segments as f64;
+    /// The table of `r` on [0, end]: the three sums at the Chebyshev points of every segment,
+    /// by FFT when the grid allows it (module docs, "Building the table"), else by the exact
+    /// sums; then the Chebyshev coefficients of each segment.
+    fn build(end: f64, f_hi: f64, r: &Realization) -> Option<Table> {
         const N: usize = CHEBYSHEV_POINTS;
+        let half = CHEBYSHEV_REACH / (TAU * f_hi);
+        // FFT grid: L = 1/(M Δf) ≤ 2·half with M the smallest 2^a 3^b 5^c that allows it
+        let fft = (1.0 / (2.0 * half * r.df))
+            .ceil()
+            .max(1.0)
+            .min(FFT_MAX as f64) as usize;
+        let fft = smooth_at_least(fft);
+        let fft_length = 1.0 / (fft as f64 * r.df);
+        let fft_segments = (end / fft_length).ceil().max(1.0);
+        // the FFT pays when M is a few segments at most (K ≥ 2 gives M < 4 S + 4); a grid of
+        // one component or a segment the reach forbids takes the exact sums
+        let by_fft = fft_length <= 2.0 * half
+            && fft_segments <= MAX_SEGMENTS as f64
+            && (fft as f64) <= 8.0 * fft_segments + 64.0;
+        let (segments, length) = if by_fft {
+            (fft_segments as usize, fft_length)
+        } else {
+            let segments = (end / (2.0 * half)).ceil().max(1.0);
+            if segments > MAX_SEGMENTS as f64 {
+                return None;
+            }
+            (segments as usize, end / segments)
+        };
         // ξ_i = cos(π(i + ½)/N) and cos(nπ(i + ½)/N), the DCT of the fit
         let angle =
             |n: usize, i: usize| std::f64::consts::PI * n as f64 * (i as f64 + 0.5) / N as f64;
         let xi: [f64; N] = std::array::from_fn(|i| angle(1, i).cos());
         let dct: [[f64; N]; N] =
             std::array::from_fn(|n| std::array::from_fn(|i| angle(n, i).cos()));
-        let coefficients = (0..segments)
-            .map(|j| {
-                let centre = (j as f64 + 0.5) * length;
-                let values: [[f64; 3]; N] =
-                    std::array::from_fn(|i| exact(centre + 0.5 * length * xi[i]));
+        // values[j][i] = [x, ẋ, ∫x raw] at t = j L + τ_i, τ_i = L (1 + ξ_i)/2
+        let tau: [f64; N] = std::array::from_fn(|i| 0.5 * length * (1.0 + xi[i]));
+        let values = if by_fft {
+            fft_values(r, fft, segments, length, &tau)
+        } else {
+            (0..segments)
+                .map(|j| std::array::from_fn(|i| r.sums(j as f64 * length + tau[i])))
+                .collect()
+        };
+        let coefficients = values
+            .iter()
+            .map(|v: &[[f64; 3]; N]| {
                 // cₙ = (2/N) Σ_i f(ξ_i) cos(nπ(i + ½)/N), c₀ halved
                 std::array::from_fn(|series| {
                     std::array::from_fn(|n| {
-                        let sum: f64 = (0..N).map(|i| values[i][series] * dct[n][i]).sum();
+                        let sum: f64 = (0..N).map(|i| v[i][series] * dct[n][i]).sum();
                         sum * if n == 0 { 1.0 } else { 2.0 } / N as f64
                     })
                 })
@@ -445,6 +491,7 @@ impl Table {
             inv_length: 1.0 / length,
             coefficients,
             integral_at_zero: 0.0,
+            by_fft,
         };
         table.integral_at_zero = table.eval(0.0)[2];
         Some(table)
@@ -601,7 +648,7 @@ impl Disturbance {
         r.integral_at_zero = r.sums(0.0)[2];
         if count > 0 && !d.is_zero() {
             let r = &d.realization;
-            d.realization.table = Table::build(duration, hi, |t| r.sums(t));
+            d.realization.table = Table::build(duration, hi, r);
         }
         Ok(d)
     }
@@ -775,6 +822,78 @@ fn grid(lo: f64, hi: f64, duration: f64) -> Result<(usize, f64), ModelError> {
     Ok((count, width / count as f64))
 }
 
+/// Largest FFT of the table's synthesis (2²² points, 64 MB of complex values).
+const FFT_MAX: usize = 1 << 22;
+
+/// The smallest 2^a 3^b 5^c ≥ `n` (a size the FFT does fast).
+fn smooth_at_least(n: usize) -> usize {
+    let mut best = n.next_power_of_two();
+    let mut p5 = 1;
+    while p5 < best {
+        let mut p3 = p5;
+        while p3 < best {
+            let mut p = p3;
+            while p < n {
+                p *= 2;
+            }
+            best = best.min(p);
+            p3 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
+}
+
+/// [x, ẋ, ∫x raw] of `r` at t = j L + τ_i for every segment j < `segments` and node i, with
+/// L = 1/(M Δf), M = `fft` (module docs, "Building the table"): one inverse FFT of size M per
+/// node and sum.
+fn fft_values(
+    r: &Realization,
+    fft: usize,
+    segments: usize,
+    length: f64,
+    tau: &[f64; CHEBYSHEV_POINTS],
+) -> Vec<[[f64; 3]; CHEBYSHEV_POINTS]> {
+    use rustfft::num_complex::Complex64;
+    let plan = rustfft::FftPlanner::<f64>::new().plan_fft_inverse(fft);
+    let mut scratch = vec![Complex64::default(); plan.get_inplace_scratch_len()];
+    let mut buf = vec![Complex64::default(); fft];
+    let mut out = vec![[[0.0; 3]; CHEBYSHEV_POINTS]; segments];
+    // the components C_k = A_k e^{iφ_k} and the weights of the three sums: 1, iω_k, −i/ω_k
+    let c: Vec<Complex64> = r
+        .amplitudes
+        .iter()
+        .zip(&r.phases)
+        .map(|(&a, &p)| Complex64::from_polar(a, p))
+        .collect();
+    let omega = |k: usize| TAU * (r.f0 + k as f64 * r.df);
+    for (i, &t) in tau.iter().enumerate() {
+        // D_k = C_k e^{2πi k Δf τ_i} (the node's offset), so that
+        // Σ_k C_k e^{iω_k (jL + τ_i)} = e^{2πi f₀ (jL + τ_i)} · Σ_k D_k e^{2πi kj/M}
+        let d: Vec<Complex64> = c
+            .iter()
+            .enumerate()
+            .map(|(k, &ck)| ck * Complex64::cis(TAU * k as f64 * r.df * t))
+            .collect();
+        for series in 0..3 {
+            buf.iter_mut().for_each(|b| *b = Complex64::default());
+            for (k, &dk) in d.iter().enumerate() {
+                buf[k % fft] += match series {
+                    0 => dk,
+                    1 => dk * Complex64::new(0.0, omega(k)),
+                    _ => dk * Complex64::new(0.0, -1.0 / omega(k)),
+                };
+            }
+            plan.process_with_scratch(&mut buf, &mut scratch);
+            for (j, o) in out.iter_mut().enumerate() {
+                let phase = Complex64::cis(TAU * r.f0 * (j as f64 * length + t));
+                o[i][series] = (phase * buf[j]).re;
+            }
+        }
+    }
+    out
+}
+
 #[inline(always)]
 fn cmul(ar: f64, ai: f64, br: f64, bi: f64) -> (f64, f64) {
     (ar * br - ai * bi, ar * bi + ai * br)
@@ -845,6 +964,7 @@ mod tests {
             ),
         ] {
             assert!(d.is_tabulated(), "{name}");
+            assert!(d.realization.table.as_ref().unwrap().by_fft, "{name}");
             let scale = |p: i32| {
                 d.components()
                     .map(|(f, a, _)| a * (TAU * f).powi(p))
@@ -866,6 +986,67 @@ mod tests {
                 "{name}: {worst:?} vs {tol:e}"
             );
             assert_eq!(d.sample(0.0).integral, 0.0, "{name}");
+        }
+    }
+
+    #[test]
+    fn a_long_broad_band_table_by_fft_matches_the_exact_sums() {
+        // 600 s of 0–10 Hz: K = 8192 (the cap), 13 500 segments, one FFT of 18 432 per node
+        let d = band(0.0, 10.0, 0.1, 3, 600.0);
+        assert_eq!(d.component_count(), MAX_COMPONENTS);
+        let table = d.realization.table.as_ref().expect("tabulated");
+        assert!(table.by_fft);
+        assert_eq!(smooth_at_least(18_383), 18_432);
+        let scale = |p: i32| {
+            d.components()
+                .map(|(f, a, _)| a * (TAU * f).powi(p))
+                .sum::<f64>()
+        };
+        let (s0, s1, sm1) = (scale(0), scale(1), scale(-1));
+        let tol = 1e-15 + 2.0 * d.component_count() as f64 * f64::EPSILON;
+        let mut worst = [0.0f64; 3];
+        for i in 0..=3000 {
+            // irrational steps land anywhere in the segments, both ends included
+            let t = (i as f64 * 0.2 * std::f64::consts::FRAC_1_SQRT_2).min(600.0);
+            let t = if i == 3000 { 600.0 } else { t };
+            let (a, b) = (d.sample(t), d.sample_exact(t));
+            worst[0] = worst[0].max((a.value - b.value).abs() / s0);
+            worst[1] = worst[1].max((a.derivative - b.derivative).abs() / s1);
+            worst[2] = worst[2].max((a.integral - b.integral).abs() / sm1);
+        }
+        assert!(worst.iter().all(|&w| w < tol), "{worst:?} vs {tol:e}");
+    }
+
+    #[test]
+    fn one_component_takes_the_exact_sums_at_the_points() {
+        // K = 1 (a band narrower than 1/(2T)): M would be far more than the segments
+        let d = band(2.0, 2.01, 0.5, 4, 8.0);
+        assert_eq!(d.component_count(), 1);
+        let table = d.realization.table.as_ref().expect("tabulated");
+        assert!(!table.by_fft);
+        let amplitude: f64 = d.components().map(|(_, a, _)| a).sum();
+        for t in [0.0, 0.37, 4.0, 7.99, 8.0] {
+            let (a, b) = (d.sample(t), d.sample_exact(t));
+            let e = (a.value - b.value).abs() / amplitude;
+            assert!(e < 1e-14, "{t}: {e:e}");
+        }
+    }
+
+    #[test]
+    fn smooth_sizes_are_the_least_products_of_2_3_5() {
+        let smooth = |n: usize| {
+            let mut m = n;
+            for p in [2, 3, 5] {
+                while m.is_multiple_of(p) {
+                    m /= p;
+                }
+            }
+            m == 1
+        };
+        for n in 1..2000 {
+            let m = smooth_at_least(n);
+            assert!(m >= n && smooth(m), "{n} -> {m}");
+            assert!((n..m).all(|k| !smooth(k)), "{n} -> {m}");
         }
     }
 
