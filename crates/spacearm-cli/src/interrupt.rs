@@ -159,7 +159,8 @@ impl Unregister<'_> {
 /// Test hook: with `SPACEARM_TEST_PHASES` set, print `spacearm: phase NAME` to stderr the
 /// first time each phase is reached; with `SPACEARM_TEST_HOLD=NAME`, also wait there until a
 /// signal comes (at most two minutes). The signal tests use it to interrupt each phase
-/// (`building`, `integrating`, `writing`) without guessing times.
+/// (`building`, `integrating`, `writing`) without guessing times; `ensemble` also reaches `done`
+/// once its output is in place, where the memory test reads the process's peak.
 pub fn phase(name: &'static str) {
     static SEEN: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
     if std::env::var_os("SPACEARM_TEST_PHASES").is_none() {

@@ -94,6 +94,8 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
     .failure()?;
     let shown = staging.target().display().to_string();
     staging.commit()?;
+    // the test hook after everything (tests/memory.rs reads the peak memory there)
+    interrupt::phase("done");
     if !args.quiet {
         super::note(&format!(
             "ensemble: {runs} runs of {} in {:.2} s -> {}",
