@@ -30,6 +30,7 @@ pub enum Command {
     Sweep(SweepArgs),
     Ensemble(EnsembleArgs),
     View(ViewArgs),
+    Fit(FitArgs),
 }
 
 /// Simulate one scenario and write its output directory.
@@ -303,6 +304,65 @@ pub struct EnsembleArgs {
     #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
     /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Fit parameters of a scenario to a measured response or to published numbers.
+///
+/// Each `--parameter KEY` (a key path of the resolved scenario, as `sweep` uses; `[*]` sets
+/// every index to one value; `KEY=LOW:HIGH` bounds it, either side may be empty) starts at the
+/// scenario's value. The residuals are the simulation minus MEASURED.csv (a column `t`, s,
+/// increasing, any spacing, inside [0, duration]; any output columns of `timeseries.csv`; NaN
+/// or empty cells are missing) at the measured times themselves (the integrator's dense
+/// output), each signal scaled by 1/its measured standard deviation, and each `--target
+/// METRIC=VALUE` (a scalar of `summary.json` or `modes --json`: `metrics.ender_dy.final_offset`,
+/// `modes[0].frequency_hz`) as (value − VALUE)/|VALUE|; `--weights NAME=W` replaces a weight.
+/// Levenberg–Marquardt (bounds by a smooth transformation), the Jacobian by forward differences
+/// on `--jobs` threads (the result does not depend on their number). Prints the parameters with
+/// standard errors, 95 % intervals, correlations and warnings (strongly correlated or
+/// unidentifiable parameters), or with `--json` `{"converged", "iterations", "evaluations",
+/// "cost", "rms_residual", "parameters": {KEY: {"value", "initial", "stderr", "ci95"}},
+/// "correlation", "warnings"}`. `--out DIR` also writes `scenario.toml` (fitted), `fit.json` and
+/// `fit.png`/`fit.svg` (measured vs fitted signals and residuals). Bad input exits with 2; a fit
+/// that does not converge prints its last state, writes no DIR and exits with 1. See
+/// docs/identification.md.
+#[derive(Debug, clap::Args)]
+pub struct FitArgs {
+    /// The scenario file (TOML): the model and the initial guess.
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+    /// The measured response (CSV); may be left out with targets alone.
+    #[arg(long, value_name = "MEASURED.csv")]
+    pub data: Option<PathBuf>,
+    /// A parameter to fit: KEY or KEY=LOW:HIGH (repeat for several).
+    #[arg(long = "parameter", value_name = "KEY", required = true)]
+    pub parameter: Vec<String>,
+    /// The measured columns that enter the residual [default: every output column present].
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub signals: Option<Vec<String>>,
+    /// A number to reproduce: METRIC=VALUE (repeat for several).
+    #[arg(long = "target", value_name = "METRIC=VALUE")]
+    pub target: Vec<String>,
+    /// Weights replacing the defaults: NAME=W for a signal or a target metric (comma-separated
+    /// or repeated).
+    #[arg(long, value_name = "NAME=W", value_delimiter = ',')]
+    pub weights: Vec<String>,
+    /// Also write the fitted `scenario.toml`, `fit.json` and the figures into DIR (created or
+    /// replaced).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Most Levenberg–Marquardt iterations (Jacobians).
+    #[arg(long, value_name = "N", default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub max_iterations: u32,
+    /// Threads for the Jacobian's columns [default: the available cores, at most one per
+    /// parameter].
+    #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Print nothing but the result and errors.
     #[arg(long, short)]
     pub quiet: bool,
 }

@@ -49,6 +49,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => commands::sweep::sweep(args),
         Command::Ensemble(args) => commands::ensemble::ensemble(args),
         Command::View(args) => commands::view::view(args),
+        Command::Fit(args) => commands::fit::fit(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1361,6 +1361,58 @@ fn paper_report_compares_every_statement_and_fits_the_parameters() {
         md.contains(&format!("{:.3} mm / ", off * 1e3)),
         "offset {off} in the report"
     );
+    // the joint fit: stiffness and viscous friction together, each fitted number checked by
+    // `modes --json` and `run` of E2-I1 with the fitted joints
+    assert!(md.contains("## Stiffness and damping at once: a joint fit"));
+    let cell = |row: &str, i: usize| -> String {
+        let line = md
+            .lines()
+            .find(|l| l.starts_with(row))
+            .unwrap_or_else(|| panic!("no row {row}"));
+        line.split(" | ").nth(i).unwrap().to_string()
+    };
+    let number = |text: String| -> f64 { text.split(' ').next().unwrap().parse().unwrap() };
+    let k = number(cell("| `joint[*].stiffness` |", 2));
+    let c = number(cell("| `joint[*].friction.viscous` |", 2));
+    let f_fit = number(cell("| first damped mode 4.3 Hz (§3.4.1) |", 2));
+    let y_fit = number(cell("| E2-I1 static offset 7.5 mm (§3.4.2) |", 2));
+    let e2 = std::fs::read_to_string(format!("{shipped}/E2-I1.toml")).unwrap();
+    let joint = format!(
+        "[[joint]]\nstiffness = {k}\nfriction = {{ model = \"stribeck-tanh\", viscous = {c}, coulomb = 0.2, stribeck = 0.2 }}\n"
+    );
+    let link = "[[link]]\nlength = 0.15\ncom = 0.075\nmass = 2.0\ninertia = 0.04\n";
+    let fitted = write(
+        tmp.path(),
+        "fitted.toml",
+        &format!("{e2}{link}{link}{joint}{joint}"),
+    );
+    let o = run(&["modes", "--json", s(&fitted)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let modes: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f = modes["modes"][0]["damped_frequency_hz"].as_f64().unwrap();
+    // the table rounds k and B_v to 4 decimals and f to 3
+    assert!((f - f_fit).abs() < 2e-3, "{f} vs {f_fit}");
+    let o = run(&[
+        "run",
+        s(&fitted),
+        "--out",
+        s(&tmp.path().join("fitted")),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sum = summary_without_wall_time(&tmp.path().join("fitted").join("summary.json"));
+    let y = sum["metrics"]["ender_dy"]["final_offset"].as_f64().unwrap();
+    assert!((y * 1e3 - y_fit).abs() < 2e-3, "{y} vs {y_fit} mm");
+    // a compromise: within 0.5 Hz and 0.5 mm of the paper's numbers (the stated joints give
+    // 5.27 Hz and 4.10 mm), with softer joints and less friction than stated
+    assert!(
+        (f - 4.3).abs() < 0.5 && (y - 7.5e-3).abs() < 0.5e-3,
+        "{f} Hz, {y} m"
+    );
+    assert!(
+        k > 20.0 && k < 250.0 && c > 0.0 && c < 1.5,
+        "k = {k}, B_v = {c}"
+    );
 }
 
 /// A 4-run grid sweep over the small scenario, written next to it.

@@ -12,6 +12,7 @@
 //! Scenario.simulate(output)                         ->  Result   (GIL released during the run)
 //! Result.metrics() / summary()                      ->  dicts of summary.json (spacearm_study::summary)
 //! Scenario.modes() / linearize() / frf()            ->  dicts and arrays (spacearm::linearize, modes)
+//! Scenario.fit(data, parameters, targets)           ->  the dict of fit.json (spacearm_study::fit)
 //! EnsemblePlan / SweepPlan                          ->  runs in Rust threads or on Dask workers (spacearm_study)
 //! ```
 //!
@@ -37,6 +38,7 @@ use pyo3::types::PyDict;
 mod convert;
 mod ensemble;
 mod errors;
+mod fit;
 mod free_base;
 mod key_path;
 mod pool;

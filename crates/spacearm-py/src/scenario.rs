@@ -460,6 +460,57 @@ impl PyScenario {
         crate::free_base::momentum(py, &self.model, &state)
     }
 
+    /// Fit `parameters` of this scenario to a measured response and/or published numbers,
+    /// as `spacearm fit` does (docs/identification.md); this scenario's values are the initial
+    /// guess.
+    ///
+    /// - `data`: a DataFrame (or a mapping {column: array}) with a column `t` (s, increasing,
+    ///   any spacing, inside [0, duration]) and output columns of `simulate()` (`ender_dy`,
+    ///   `theta1`, ...), NaN for a missing sample; None with targets alone.
+    /// - `parameters`: key paths (`"joint[*].stiffness"`, `"capture[0].mass=0.01:"` with bounds
+    ///   LOW:HIGH), or a dict {key: None | (low, high)}.
+    /// - `targets`: {metric: value}, a scalar of `summary()` or `modes()` each
+    ///   (`"modes[0].frequency_hz": 4.3`, `"metrics.ender_dy.final_offset": 0.0075`).
+    /// - `signals`: the columns that enter the residual (default: every output column of
+    ///   `data`); `weights`: {signal or metric: weight} replacing the defaults (1/std of the
+    ///   measured signal, 1/|value| of a target); `jobs`: threads for the Jacobian;
+    ///   `max_iterations`: the budget of Levenberg–Marquardt.
+    ///
+    /// Returns a dict with the fields of `fit.json` — `converged`, `iterations`,
+    /// `evaluations`, `cost`, `rms_residual`, `parameters` ({key: {value, initial, stderr,
+    /// ci95}}), `correlation`, `warnings` — equal to `spacearm fit --json`'s, and `scenario`,
+    /// the fitted Scenario. A fit that does not converge is returned with `converged` False
+    /// (its last state). Raises `ValueError` for bad input (a key that does not exist or is not
+    /// a number, an unknown column, times outside the run, fewer residuals than parameters),
+    /// `SimulationError` when the model cannot be evaluated, and `KeyboardInterrupt` on Ctrl-C
+    /// (the GIL is released while fitting).
+    #[pyo3(signature = (data, parameters, targets = None, *, signals = None, weights = None, jobs = None, max_iterations = 50))]
+    #[allow(clippy::too_many_arguments)]
+    fn fit<'py>(
+        &self,
+        py: Python<'py>,
+        data: Option<&Bound<'py, PyAny>>,
+        parameters: &Bound<'py, PyAny>,
+        targets: Option<&Bound<'py, PyDict>>,
+        signals: Option<Vec<String>>,
+        weights: Option<&Bound<'py, PyDict>>,
+        jobs: Option<usize>,
+        max_iterations: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let spec = crate::fit::spec(
+            py,
+            data,
+            parameters,
+            targets,
+            signals,
+            weights,
+            jobs,
+            max_iterations,
+        )?;
+        let f = crate::fit::run(py, &self.model, &spec)?;
+        crate::fit::result(py, f)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "<spacearm.Scenario {:?}: {} links, {} s at {} Hz>",

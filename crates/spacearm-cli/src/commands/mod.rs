@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod ensemble;
+pub mod fit;
 pub mod frf;
 pub mod linearize;
 pub mod modes;

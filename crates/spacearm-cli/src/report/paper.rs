@@ -5,6 +5,7 @@
 use anyhow::{Context, Result};
 use spacearm::Model;
 use spacearm::modes::{Mode, modes, modes_captured};
+use spacearm_study::fit::{self, Fit, FitOptions, FitParameter, FitSpec, Target};
 use spacearm_study::summary::{SignalMetrics, Summary, signal_metrics};
 
 use super::{
@@ -52,6 +53,11 @@ impl<'a> Run<'a> {
     }
 }
 
+/// The joints' stiffness, one value for both, as the fits vary it (N·m/rad).
+const STIFFNESS: &str = "joint[*].stiffness=20:2000";
+/// The joints' viscous friction B_v of eq. (14), one value for both (N·m·s/rad).
+const VISCOUS: &str = "joint[*].friction.viscous=0:50";
+
 /// One row of the statements table: §, case, quantity, paper, spacearm, why they differ.
 type Row = Vec<String>;
 
@@ -96,6 +102,7 @@ pub fn build(models: &[&Model], cases: &[CaseData]) -> Result<Vec<Block>> {
         rows,
     ));
     b.extend(fits_section(fit_rows));
+    b.extend(joint_fit(&run)?);
     b.extend(case_sections(models, cases, false)?);
     Ok(b)
 }
@@ -126,29 +133,41 @@ fn intro(models: &[&Model]) -> Vec<Block> {
     ]
 }
 
-/// Bisection for x in [lo, hi] with f(x) = target, f monotonic.
-fn bisect(mut lo: f64, mut hi: f64, target: f64, f: impl Fn(f64) -> Result<f64>) -> Result<f64> {
-    let (flo, fhi) = (f(lo)? - target, f(hi)? - target);
-    anyhow::ensure!(flo * fhi <= 0.0, "no root in [{lo}, {hi}]");
-    let increasing = fhi > flo;
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        let v = f(mid)? - target;
-        if (v > 0.0) == increasing {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    Ok(0.5 * (lo + hi))
+/// The values of `parameters` (key paths with bounds, as `spacearm fit --parameter`) of
+/// `model` that reproduce `targets` (as `--target METRIC=VALUE`): the fit of `spacearm fit`.
+fn fit_targets(model: &Model, parameters: &[&str], targets: &[(&str, f64)]) -> Result<Fit> {
+    let parameters = parameters
+        .iter()
+        .map(|p| FitParameter::parse(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let targets = targets
+        .iter()
+        .map(|&(m, v)| Target::new(m, v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let spec = FitSpec {
+        options: FitOptions {
+            jobs: spacearm_study::runner::threads(None, parameters.len()),
+            ..FitOptions::default()
+        },
+        parameters,
+        data: None,
+        signals: None,
+        targets,
+        weights: vec![],
+    };
+    let problem = fit::Problem::new(model, &spec)?;
+    Ok(fit::fit(&problem, &crate::interrupt::requested)?)
 }
 
-fn with_stiffness(m: &Model, k: f64) -> Model {
-    let mut m = m.clone();
-    for j in &mut m.joints {
-        j.stiffness = k;
-    }
-    m
+/// The one fitted value of a one-parameter fit that reproduces its target exactly.
+fn fitted_value(f: &Fit) -> Result<f64> {
+    let d = &f.document;
+    anyhow::ensure!(
+        d.converged && d.rms_residual < 1e-6,
+        "the fit did not reach its target: {}",
+        f.termination
+    );
+    Ok(d.parameters.0[0].1.value)
 }
 
 fn first_damped(modes: &[Mode]) -> f64 {
@@ -173,9 +192,11 @@ fn fits(run: &Run<'_>) -> Result<(Vec<Row>, Option<SignalMetrics>)> {
         None => None,
     };
     if let Some((_, e2)) = run.find("E2-I1") {
-        let k = bisect(20.0, 2000.0, 7.5e-3, |k| {
-            Ok(metrics_of(&with_stiffness(e2, k), "ender_dy")?.final_offset)
-        })?;
+        let k = fitted_value(&fit_targets(
+            e2,
+            &[STIFFNESS],
+            &[("metrics.ender_dy.final_offset", 7.5e-3)],
+        )?)?;
         let note = match k_freq {
             Some(kf) => format!(
                 "inconsistent with the k = {kf:.1} N·m/rad that gives 4.3 Hz: no single stiffness reproduces both"
@@ -214,10 +235,9 @@ fn fits(run: &Run<'_>) -> Result<(Vec<Row>, Option<SignalMetrics>)> {
 /// The stiffness (and target mass) that give the paper's 4.3 Hz (and 3.3 Hz); returns the
 /// stiffness.
 fn frequency_fits(m: &Model, fit: &mut Vec<Row>) -> Result<f64> {
-    let k = bisect(20.0, 2000.0, 4.3, |k| {
-        Ok(first_damped(&modes(&with_stiffness(m, k))?))
-    })?;
-    let cap = modes_captured(&with_stiffness(m, k))?.map(|c| first_damped(&c));
+    let fitted = fit_targets(m, &[STIFFNESS], &[("modes[0].damped_frequency_hz", 4.3)])?;
+    let k = fitted_value(&fitted)?;
+    let cap = modes_captured(&fitted.model)?.map(|c| first_damped(&c));
     fit.push(vec![
         "first damped mode of the bare arm = 4.3 Hz (§3.4.1)".into(),
         format!(
@@ -231,11 +251,11 @@ fn frequency_fits(m: &Model, fit: &mut Vec<Row>) -> Result<f64> {
     ]);
     if !m.captures.is_empty() {
         let base = m.captures[0];
-        let mt = bisect(0.01, 50.0, 3.3, |mt| {
-            let mut mm = m.clone();
-            mm.captures[0].mass = mt;
-            Ok(modes_captured(&mm)?.map_or(f64::NAN, |c| first_damped(&c)))
-        })?;
+        let mt = fitted_value(&fit_targets(
+            m,
+            &["capture[0].mass=0.01:50"],
+            &[("modes_captured[0].damped_frequency_hz", 3.3)],
+        )?)?;
         fit.push(vec![
             "first damped mode with the target = 3.3 Hz (§3.4.1)".into(),
             format!("target mass m_t = {mt:.2} kg (stated: {} kg)", base.mass),
@@ -568,11 +588,135 @@ fn fits_section(fit: Vec<Row>) -> Vec<Block> {
         Block::Heading(2, "What the paper's numbers would need".into()),
         Block::Paragraph(
             "With its stated parameters the paper's frequencies, offsets and amplitudes cannot be reached. \
-             Each row changes one parameter. The first three find, by bisection on spacearm's modal \
-             analysis or simulation, the value that reproduces one of the paper's numbers; the last \
+             Each row changes one parameter. The first three find, with `spacearm fit` on spacearm's modal \
+             analysis or simulation (one parameter, one target), the value that reproduces one of the paper's numbers; the last \
              tries the base frequency that the paper's 2 Hz suggests and shows how close it comes."
                 .into(),
         ),
         table(&["paper's number", "parameter that reaches it", "consequence"], fit),
     ]
+}
+
+/// "Stiffness and damping at once": the joint fit of both joints' stiffness and viscous
+/// friction to the paper's 4.3 Hz, 7.5 mm and 2.5 s, and how well it reproduces them.
+///
+/// On E2-I1 (the case whose offset the paper states; its modes are every bare case's), with
+/// three targets: the first damped mode, the static offset, and the 2.5 s as a decay rate —
+/// the first mode's envelope e^(−σt) falls to the settling band (2 % of the peak) at
+/// t = ln(1/band)/σ. A settling time is a step function of the parameters (the last sample
+/// outside the band), which a Jacobian cannot use; the decay rate is smooth, and E1-I1 is then
+/// simulated with the fitted joints to give the settling time itself.
+fn joint_fit(run: &Run<'_>) -> Result<Vec<Block>> {
+    let Some((_, e2)) = run.find("E2-I1") else {
+        return Ok(vec![]);
+    };
+    let (paper_f, paper_offset, paper_settle) = (4.3, 7.5e-3, 2.5);
+    // σ = ln(1/band)/t_s
+    let sigma = (1.0 / e2.analysis.band).ln() / paper_settle;
+    let f = fit_targets(
+        e2,
+        &[STIFFNESS, VISCOUS],
+        &[
+            ("modes[0].damped_frequency_hz", paper_f),
+            ("metrics.ender_dy.final_offset", paper_offset),
+            ("poles[0].real", -sigma),
+        ],
+    )?;
+    let d = &f.document;
+    // E1-I1 with the fitted joints: its settling time, simulated
+    let e1_settling = match run.find("E1-I1") {
+        Some((_, e1)) => {
+            let mut m = e1.clone();
+            m.joints = f.model.joints.clone();
+            Some(metrics_of(&m, "ender_dy")?)
+        }
+        None => None,
+    };
+    let units = ["N·m/rad", "N·m·s/rad"];
+    let parameter_rows = d
+        .parameters
+        .0
+        .iter()
+        .zip(units)
+        .map(|((key, p), unit)| {
+            vec![
+                format!("`{key}`"),
+                format!("{} {unit}", p.initial),
+                format!("{:.4} {unit}", p.value),
+                p.ci95
+                    .map_or("—".into(), |[a, b]| format!("[{a:.4}, {b:.4}]")),
+            ]
+        })
+        .collect();
+    let miss = |got: f64, want: f64| format!("{:+.2} %", 100.0 * (got / want - 1.0));
+    let (_, _, f_got) = f.targets[0];
+    let (_, _, offset_got) = f.targets[1];
+    let (_, _, pole_got) = f.targets[2];
+    let mut target_rows = vec![
+        vec![
+            "first damped mode 4.3 Hz (§3.4.1)".into(),
+            format!("{paper_f} Hz"),
+            format!("{f_got:.3} Hz"),
+            miss(f_got, paper_f),
+        ],
+        vec![
+            "E2-I1 static offset 7.5 mm (§3.4.2)".into(),
+            mm(paper_offset),
+            mm(offset_got),
+            miss(offset_got, paper_offset),
+        ],
+        vec![
+            "E1-I1 settles after ≈ 2.5 s (§3.4.1), as the first mode's decay rate σ".into(),
+            format!("{sigma:.3} s⁻¹"),
+            format!("{:.3} s⁻¹", -pole_got),
+            miss(-pole_got, sigma),
+        ],
+    ];
+    if let Some(m) = &e1_settling {
+        target_rows.push(vec![
+            "E1-I1 settling time, simulated with the fitted joints".into(),
+            format!("≈ {paper_settle} s"),
+            settling(m, 2),
+            m.settling_time
+                .map_or("—".into(), |t| miss(t, paper_settle)),
+        ]);
+    }
+    let mut b = vec![
+        Block::Heading(2, "Stiffness and damping at once: a joint fit".into()),
+        Block::Paragraph(format!(
+            "`spacearm fit` varies both joints' stiffness and viscous friction B_v together \
+             (E2-I1, targets alone, Levenberg–Marquardt) to reproduce three of the paper's \
+             numbers at once: the first damped mode of 4.3 Hz, E2-I1's static offset of 7.5 mm \
+             and E1-I1's settling after about 2.5 s. A settling time is a step function of the \
+             parameters, so the fit uses the decay rate that gives it: the first mode's \
+             envelope e^(−σt) reaches the settling band (±{}% of the peak) after 2.5 s for \
+             σ = ln(1/{})/2.5 s; E1-I1 is then simulated with the fitted joints. Each number \
+             is weighted by 1/|its value|, so the residuals are relative misses. The fit {} \
+             after {} iterations ({} evaluations) with an rms relative miss of {:.2} %: three \
+             numbers, two parameters, so the intervals below come from that miss with one \
+             degree of freedom, not from measurement noise.",
+            e2.analysis.band * 100.0,
+            e2.analysis.band,
+            if d.converged {
+                "converged"
+            } else {
+                "did not converge"
+            },
+            d.iterations,
+            d.evaluations,
+            100.0 * d.rms_residual,
+        )),
+        table(
+            &["parameter", "stated", "fitted", "95 % interval"],
+            parameter_rows,
+        ),
+        table(&["paper's number", "paper", "fitted", "miss"], target_rows),
+    ];
+    if !d.warnings.is_empty() {
+        b.push(Block::Paragraph(format!(
+            "The fit's warnings: {}.",
+            d.warnings.join("; ")
+        )));
+    }
+    Ok(b)
 }
