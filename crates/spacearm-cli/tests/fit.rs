@@ -459,3 +459,64 @@ fn the_result_does_not_depend_on_the_number_of_threads() {
     };
     assert_eq!(fit("1"), fit("2"));
 }
+
+/// The words of a shell command line: blanks split, '…' quotes, `\` newline continues.
+fn shell_words(command: &str) -> Vec<String> {
+    let mut words = Vec::new();
+    let mut word: Option<String> = None;
+    let mut quoted = false;
+    for c in command.replace("\\\n", " ").chars() {
+        match c {
+            '\'' => {
+                quoted = !quoted;
+                word.get_or_insert_with(String::new);
+            }
+            c if c.is_whitespace() && !quoted => words.extend(word.take()),
+            c => word.get_or_insert_with(String::new).push(c),
+        }
+    }
+    words.extend(word);
+    words
+}
+
+#[test]
+fn the_worked_example_is_what_the_docs_show() {
+    // every `spacearm fit` command of docs/identification.md followed by a text block, run
+    // from the repository root: each line shown is a line it prints
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let doc = std::fs::read_to_string(format!("{root}/docs/identification.md")).unwrap();
+    let blocks: Vec<&str> = doc.split("```").collect();
+    let mut checked = 0;
+    for pair in blocks.windows(3) {
+        let (Some(command), Some(shown)) =
+            (pair[0].strip_prefix("sh\n"), pair[2].strip_prefix("text\n"))
+        else {
+            continue;
+        };
+        if !command.starts_with("spacearm fit ") || pair[1].trim() != "" {
+            continue;
+        }
+        let words = shell_words(command);
+        let out = tempfile::tempdir().unwrap();
+        let mut args: Vec<String> = words[1..].to_vec();
+        // `--out out/fit` goes to a temporary folder
+        if let Some(i) = args.iter().position(|a| a == "--out") {
+            args[i + 1] = out.path().join("fit").to_string_lossy().into_owned();
+        }
+        let o = Command::new(env!("CARGO_BIN_EXE_spacearm"))
+            .args(&args)
+            .current_dir(root)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{command}: {}", stderr(&o));
+        let printed = stdout(&o);
+        for line in shown.lines() {
+            assert!(
+                printed.lines().any(|l| l == line),
+                "{command}\nshows\n{line}\nbut prints\n{printed}"
+            );
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 4, "the page's four examples");
+}

@@ -711,6 +711,16 @@ fn out_naming_a_file_is_bad_input_for_every_command() {
         vec!["paper", "--scenarios", "cases", "--out", "file.txt"],
         vec!["ensemble", "noisy.toml", "--runs", "2", "--out", "file.txt"],
         vec!["sweep", s(&sweep), "--out", "file.txt"],
+        vec![
+            "fit",
+            "small.toml",
+            "--parameter",
+            "joint[0].stiffness",
+            "--target",
+            "modes[0].frequency_hz=3",
+            "--out",
+            "file.txt",
+        ],
     ] {
         let o = run_in(tmp.path(), &args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));

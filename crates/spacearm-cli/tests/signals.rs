@@ -154,6 +154,18 @@ fn setup(command: &str) -> (tempfile::TempDir, Vec<String>) {
             "1",
         ],
         "sweep" => vec!["sweep", "sweep.toml", "--out", "out", "--jobs", "1"],
+        "fit" => vec![
+            "fit",
+            "case.toml",
+            "--parameter",
+            "joint[0].stiffness",
+            "--target",
+            "metrics.ender_dy.peak_abs=0.06",
+            "--out",
+            "out",
+            "--jobs",
+            "1",
+        ],
         _ => unreachable!(),
     };
     let args: Vec<String> = args.into_iter().map(String::from).collect();
@@ -162,7 +174,7 @@ fn setup(command: &str) -> (tempfile::TempDir, Vec<String>) {
 
 #[test]
 fn int_and_term_at_every_phase_of_every_command_leave_nothing_behind() {
-    for command in ["run", "paper", "ensemble", "sweep"] {
+    for command in ["run", "paper", "ensemble", "sweep", "fit"] {
         for (phase, signal, code) in [
             ("building", "INT", 130),
             ("integrating", "TERM", 143),

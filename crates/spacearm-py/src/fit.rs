@@ -25,19 +25,33 @@ use crate::scenario::PyScenario;
 /// How often the waiting thread looks for Ctrl-C.
 const POLL: Duration = Duration::from_millis(20);
 
-/// The measured table from a DataFrame or a mapping {column: array-like} (`t` among them).
+/// The measured table from a DataFrame or a mapping {column: array-like} (`t` among them); a
+/// DataFrame indexed by `t` (as `Result.to_pandas()` gives) has its index as `t`.
 pub fn measured(py: Python<'_>, data: &Bound<'_, PyAny>) -> PyResult<Measured> {
     let numpy = py.import("numpy")?;
+    let floats = |v: Bound<'_, PyAny>| -> PyResult<Vec<f64>> {
+        numpy
+            .call_method1("asarray", (v, "float64"))?
+            .call_method0("ravel")?
+            .call_method0("tolist")?
+            .extract::<Vec<f64>>()
+    };
     let mut columns = Vec::new();
     for name in data.try_iter()? {
         let name = name?;
         let key: String = name.str()?.extract()?;
-        let values = numpy
-            .call_method1("asarray", (data.get_item(&name)?, "float64"))?
-            .call_method0("ravel")?
-            .call_method0("tolist")?
-            .extract::<Vec<f64>>()?;
-        columns.push((key, values));
+        columns.push((key, floats(data.get_item(&name)?)?));
+    }
+    if !columns.iter().any(|(n, _)| n == "t")
+        && let Ok(index) = data.getattr("index")
+        && index
+            .getattr("name")
+            .and_then(|n| n.extract::<String>())
+            .ok()
+            .as_deref()
+            == Some("t")
+    {
+        columns.insert(0, ("t".to_string(), floats(index)?));
     }
     Measured::new(columns).map_err(|e| fit_error(py, e))
 }

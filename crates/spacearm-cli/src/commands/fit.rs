@@ -31,23 +31,41 @@ pub fn fit(args: &FitArgs) -> CliResult<()> {
     let model = super::load_scenario(&args.scenario)?;
     let spec = spec(args)?;
     let problem = fit::Problem::new(&model, &spec).map_err(|e| fit_error(e, args))?;
-    interrupt::phase("fitting");
+    interrupt::phase("building");
     interrupt::check()?;
+    // the output folder is checked and locked before any work (and dropped unwritten if the
+    // fit fails)
+    let staging = match &args.out {
+        Some(out) => Some(Staging::begin(out, COMMAND)?),
+        None => None,
+    };
     if !args.quiet {
         super::note(&format!(
-            "{}: fitting {} parameter{} to {} residuals",
+            "{}: fitting {} parameter{} to {} residual{}",
             escape(&model.name),
             spec.parameters.len(),
             if spec.parameters.len() == 1 { "" } else { "s" },
-            problem.residual_count()
+            problem.residual_count(),
+            if problem.residual_count() == 1 {
+                ""
+            } else {
+                "s"
+            }
         ));
     }
-    let result = fit::fit(&problem, &interrupt::requested).map_err(|e| fit_error(e, args))?;
+    // the simulations ask for a signal as they go
+    let interrupted = || {
+        interrupt::phase("integrating");
+        interrupt::requested()
+    };
+    let result = fit::fit(&problem, &interrupted).map_err(|e| fit_error(e, args))?;
 
     // a fit that did not converge: its last state on stdout, exit 1, nothing written
     let converged = result.document.converged;
-    if converged && let Some(out) = &args.out {
-        write_out(out, &result, &args.scenario)?;
+    if converged && let Some(staging) = staging {
+        interrupt::phase("writing");
+        interrupt::check()?;
+        write_out(staging, &result, &args.scenario)?;
     }
     let text = if args.json {
         let mut t = serde_json::to_string_pretty(&result.document).failure()?;
@@ -251,8 +269,7 @@ fn significant(x: f64, digits: usize) -> String {
 }
 
 /// `--out DIR`: the fitted scenario, `fit.json` and the figures, atomically.
-fn write_out(out: &Path, f: &Fit, input: &Path) -> CliResult<()> {
-    let staging = Staging::begin(out, COMMAND)?;
+fn write_out(staging: Staging, f: &Fit, input: &Path) -> CliResult<()> {
     output::write_resolved_scenario(&staging.path().join("scenario.toml"), &f.model, input)
         .failure()?;
     output::write_json(&staging.path().join(FIT_JSON), &f.document).failure()?;

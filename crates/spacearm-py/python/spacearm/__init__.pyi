@@ -93,6 +93,32 @@ class LinearModel(TypedDict, total=False):
     amplitude: float
     """With `equivalent` only (rad/s)."""
 
+class FitParameter(TypedDict):
+    """One parameter of `Scenario.fit()`."""
+
+    value: float
+    initial: float
+    """The scenario's value (the initial guess)."""
+    stderr: float | None
+    """Standard error; None when undefined (see `warnings`)."""
+    ci95: list[float] | None
+    """[low, high]: value ± t₀.₉₇₅,ₘ₋ₚ · stderr."""
+
+class FitResult(TypedDict):
+    """`Scenario.fit()`: the fields of `spacearm fit --json` (`fit.json`), and `scenario`."""
+
+    converged: bool
+    iterations: int
+    evaluations: int
+    cost: float
+    """½‖r‖² of the weighted residuals."""
+    rms_residual: float
+    parameters: dict[str, FitParameter]
+    correlation: list[list[float | None]]
+    warnings: list[str]
+    scenario: Scenario
+    """The scenario with the fitted values."""
+
 class Stats(TypedDict):
     accepted_steps: int
     rejected_steps: int
@@ -230,6 +256,23 @@ class Scenario:
     ) -> Momentum:
         """The system's momentum at a state (N·s; N·m·s about the world origin); for a
         prescribed base, the arm's. Raises `ValueError`, or `KeyError` for a key of `base`."""
+    def fit(
+        self,
+        data: pd.DataFrame | Mapping[str, Sequence[float] | _Array] | None,
+        parameters: Sequence[str] | Mapping[str, tuple[float | None, float | None] | None],
+        targets: Mapping[str, float] | None = None,
+        *,
+        signals: Sequence[str] | None = None,
+        weights: Mapping[str, float] | None = None,
+        jobs: int | None = None,
+        max_iterations: int = 50,
+    ) -> FitResult:
+        """Fit `parameters` (key paths, `KEY=LOW:HIGH` with bounds, or {key: (low, high)}) to
+        `data` (a column or index `t` and output columns, NaN missing) and/or `targets`
+        ({metric of `summary()`/`modes()`: value}), as `spacearm fit` does; this scenario's
+        values are the initial guess. Raises `ValueError` for bad input, `SimulationError`
+        when the model cannot be evaluated; a fit that does not converge returns
+        `converged` False. See docs/identification.md."""
 
 @final
 class Result(dict[str, _Array]):
