@@ -18,7 +18,6 @@ use spacearm_study::fit::{
     self, Bounds, Fit, FitError, FitOptions, FitParameter, FitSpec, Measured, Target,
 };
 
-use crate::convert::serialize_to_py;
 use crate::errors::SimulationError;
 use crate::scenario::PyScenario;
 
@@ -163,9 +162,28 @@ pub fn run(py: Python<'_>, model: &Model, spec: &FitSpec) -> PyResult<Fit> {
     }
 }
 
-/// The returned dict: the fields of `fit.json`, and `scenario` (the fitted Scenario).
+/// The returned dict: the fields of `fit.json` in its order (parameters in the order given,
+/// the order of `correlation`), and `scenario` (the fitted Scenario).
 pub fn result<'py>(py: Python<'py>, f: Fit) -> PyResult<Bound<'py, PyDict>> {
-    let d = serialize_to_py(py, &f.document)?.cast_into::<PyDict>()?;
+    let doc = &f.document;
+    let d = PyDict::new(py);
+    d.set_item("converged", doc.converged)?;
+    d.set_item("iterations", doc.iterations)?;
+    d.set_item("evaluations", doc.evaluations)?;
+    d.set_item("cost", doc.cost)?;
+    d.set_item("rms_residual", doc.rms_residual)?;
+    let parameters = PyDict::new(py);
+    for (key, p) in &doc.parameters.0 {
+        let one = PyDict::new(py);
+        one.set_item("value", p.value)?;
+        one.set_item("initial", p.initial)?;
+        one.set_item("stderr", p.stderr)?;
+        one.set_item("ci95", p.ci95.map(|c| c.to_vec()))?;
+        parameters.set_item(key, one)?;
+    }
+    d.set_item("parameters", parameters)?;
+    d.set_item("correlation", &doc.correlation)?;
+    d.set_item("warnings", &doc.warnings)?;
     d.set_item("scenario", PyScenario::new(f.model))?;
     Ok(d)
 }

@@ -49,10 +49,13 @@ def test_fit_is_fit_json_of_the_cli(paper, cli, tmp_path):
     csv = tmp_path / "measured.csv"
     # pandas writes each float's shortest round-trip decimal: the CLI reads the same bits
     df.reset_index().to_csv(csv, index=False)
-    args = ["--parameter", "joint[*].stiffness=20:2000", "--parameter", "joint[0].friction.viscous"]
-    out = json.loads(cli("fit", scenario, "--data", csv, *args, "--json", "-q").stdout)
-    mine = guess.fit(df, ["joint[*].stiffness=20:2000", "joint[0].friction.viscous"])
+    # not in alphabetical order: the parameters keep the order given (that of `correlation`)
+    keys = ["joint[1].friction.viscous", "joint[*].stiffness=20:2000"]
+    out = json.loads(cli("fit", scenario, "--data", csv, *(f"--parameter={k}" for k in keys), "--json", "-q").stdout)
+    mine = guess.fit(df, keys)
     mine.pop("scenario")
+    assert list(mine) == list(out) == FIELDS
+    assert list(mine["parameters"]) == list(out["parameters"]) == ["joint[1].friction.viscous", "joint[*].stiffness"]
     assert mine == out
 
 

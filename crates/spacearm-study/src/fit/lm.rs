@@ -43,6 +43,13 @@
 //! J. J. Moré, "The Levenberg–Marquardt algorithm: implementation and theory", Numerical
 //! Analysis, Lecture Notes in Mathematics 630 (1978) 105–116; MINPACK-1 `lmder` (Moré, Garbow,
 //! Hillstrom, 1980); Nocedal & Wright, *Numerical Optimization* (2006) §4.3 and §10.3.
+//!
+//! # Why not the `levenberg-marquardt` crate
+//! Version 0.15 (a port of the same MINPACK code; it reaches the same accuracy on Thurber below)
+//! ends the minimization when the residuals cannot be evaluated at a trial point
+//! (`TerminationReason::User("residuals")`), where a simulation that fails at an extreme
+//! parameter should only shorten the step; and it is built on nalgebra 0.34, the workspace on
+//! 0.35.
 
 use nalgebra::{DMatrix, DVector};
 
