@@ -19,7 +19,6 @@ use spacearm_study::fit::{
 };
 
 use crate::errors::SimulationError;
-use crate::scenario::PyScenario;
 
 /// How often the waiting thread looks for Ctrl-C.
 const POLL: Duration = Duration::from_millis(20);
@@ -162,9 +161,9 @@ pub fn run(py: Python<'_>, model: &Model, spec: &FitSpec) -> PyResult<Fit> {
     }
 }
 
-/// The returned dict: the fields of `fit.json` in its order (parameters in the order given,
-/// the order of `correlation`), and `scenario` (the fitted Scenario).
-pub fn result<'py>(py: Python<'py>, f: Fit) -> PyResult<Bound<'py, PyDict>> {
+/// The fields of `fit.json` as a dict in its order (parameters in the order given, the order
+/// of `correlation`); `Scenario.fit` adds `scenario`.
+pub fn document<'py>(py: Python<'py>, f: &Fit) -> PyResult<Bound<'py, PyDict>> {
     let doc = &f.document;
     let d = PyDict::new(py);
     d.set_item("converged", doc.converged)?;
@@ -184,7 +183,6 @@ pub fn result<'py>(py: Python<'py>, f: Fit) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("parameters", parameters)?;
     d.set_item("correlation", &doc.correlation)?;
     d.set_item("warnings", &doc.warnings)?;
-    d.set_item("scenario", PyScenario::new(f.model))?;
     Ok(d)
 }
 

@@ -508,7 +508,9 @@ impl PyScenario {
             max_iterations,
         )?;
         let f = crate::fit::run(py, &self.model, &spec)?;
-        crate::fit::result(py, f)
+        let d = crate::fit::document(py, &f)?;
+        d.set_item("scenario", PyScenario::new(f.model))?;
+        Ok(d)
     }
 
     fn __repr__(&self) -> String {
