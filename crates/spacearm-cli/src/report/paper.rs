@@ -632,22 +632,7 @@ fn joint_fit(run: &Run<'_>) -> Result<Vec<Block>> {
         }
         None => None,
     };
-    let units = ["N·m/rad", "N·m·s/rad"];
-    let parameter_rows = d
-        .parameters
-        .0
-        .iter()
-        .zip(units)
-        .map(|((key, p), unit)| {
-            vec![
-                format!("`{key}`"),
-                format!("{} {unit}", p.initial),
-                format!("{:.4} {unit}", p.value),
-                p.ci95
-                    .map_or("—".into(), |[a, b]| format!("[{a:.4}, {b:.4}]")),
-            ]
-        })
-        .collect();
+    let parameter_rows = joint_fit_parameter_rows(&f);
     let miss = |got: f64, want: f64| format!("{:+.2} %", 100.0 * (got / want - 1.0));
     let (_, _, f_got) = f.targets[0];
     let (_, _, offset_got) = f.targets[1];
@@ -683,29 +668,7 @@ fn joint_fit(run: &Run<'_>) -> Result<Vec<Block>> {
     }
     let mut b = vec![
         Block::Heading(2, "Stiffness and damping at once: a joint fit".into()),
-        Block::Paragraph(format!(
-            "`spacearm fit` varies both joints' stiffness and viscous friction B_v together \
-             (E2-I1, targets alone, Levenberg–Marquardt) to reproduce three of the paper's \
-             numbers at once: the first damped mode of 4.3 Hz, E2-I1's static offset of 7.5 mm \
-             and E1-I1's settling after about 2.5 s. A settling time is a step function of the \
-             parameters, so the fit uses the decay rate that gives it: the first mode's \
-             envelope e^(−σt) reaches the settling band (±{}% of the peak) after 2.5 s for \
-             σ = ln(1/{})/2.5 s; E1-I1 is then simulated with the fitted joints. Each number \
-             is weighted by 1/|its value|, so the residuals are relative misses. The fit {} \
-             after {} iterations ({} evaluations) with an rms relative miss of {:.2} %: three \
-             numbers, two parameters, so the intervals below come from that miss with one \
-             degree of freedom, not from measurement noise.",
-            e2.analysis.band * 100.0,
-            e2.analysis.band,
-            if d.converged {
-                "converged"
-            } else {
-                "did not converge"
-            },
-            d.iterations,
-            d.evaluations,
-            100.0 * d.rms_residual,
-        )),
+        Block::Paragraph(joint_fit_intro(e2.analysis.band, &f)),
         table(
             &["parameter", "stated", "fitted", "95 % interval"],
             parameter_rows,
@@ -719,4 +682,52 @@ fn joint_fit(run: &Run<'_>) -> Result<Vec<Block>> {
         )));
     }
     Ok(b)
+}
+
+/// The parameter rows of the joint fit's table.
+fn joint_fit_parameter_rows(f: &Fit) -> Vec<Vec<String>> {
+    let units = ["N·m/rad", "N·m·s/rad"];
+    f.document
+        .parameters
+        .0
+        .iter()
+        .zip(units)
+        .map(|((key, p), unit)| {
+            vec![
+                format!("`{key}`"),
+                format!("{} {unit}", p.initial),
+                format!("{:.4} {unit}", p.value),
+                p.ci95
+                    .map_or("—".into(), |[a, b]| format!("[{a:.4}, {b:.4}]")),
+            ]
+        })
+        .collect()
+}
+
+/// The paragraph that introduces the joint fit.
+fn joint_fit_intro(band: f64, f: &Fit) -> String {
+    let d = &f.document;
+    format!(
+        "`spacearm fit` varies both joints' stiffness and viscous friction B_v together \
+         (E2-I1, targets alone, Levenberg–Marquardt) to reproduce three of the paper's \
+         numbers at once: the first damped mode of 4.3 Hz, E2-I1's static offset of 7.5 mm \
+         and E1-I1's settling after about 2.5 s. A settling time is a step function of the \
+         parameters, so the fit uses the decay rate that gives it: the first mode's \
+         envelope e^(−σt) reaches the settling band (±{}% of the peak) after 2.5 s for \
+         σ = ln(1/{})/2.5 s; E1-I1 is then simulated with the fitted joints. Each number \
+         is weighted by 1/|its value|, so the residuals are relative misses. The fit {} \
+         after {} iterations ({} evaluations) with an rms relative miss of {:.2} %: three \
+         numbers, two parameters, so the intervals below come from that miss with one \
+         degree of freedom, not from measurement noise.",
+        band * 100.0,
+        band,
+        if d.converged {
+            "converged"
+        } else {
+            "did not converge"
+        },
+        d.iterations,
+        d.evaluations,
+        100.0 * d.rms_residual,
+    )
 }
