@@ -1,7 +1,7 @@
 //! The memory of `spacearm ensemble`: each run's model is built and dropped inside its task,
-//! so the peak grows with the run count only by the values the exact percentile band keeps —
-//! `ender_dx` and `ender_dy` at every sample, 16 bytes per run and sample — and by nothing of
-//! the models (docs/performance.md).
+//! and each run's signals are reduced as they come (spacearm_study::ensemble::Reduction: the
+//! first 2²¹ / samples runs held for exact percentiles, P² beyond), so the peak does not grow
+//! with the run count (docs/performance.md).
 //!
 //! The peak is the process's `VmHWM` (Linux), read while the command holds at its last test
 //! phase (`SPACEARM_TEST_HOLD=done`, after its output is in place), so nothing is missed.
@@ -9,10 +9,11 @@
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 
-/// E5-I1's broad-band disturbance and two more (three tables per run), 2 s at 1 kHz.
+/// E5-I1's broad-band disturbance and two more (three tables per run), 8001 samples (0.5 s at
+/// 16 kHz: the samples of the issue's 8 s at 1 kHz for a sixteenth of the integration).
 const THREE: &str = r#"name = "three"
-duration = 2.0
-output_rate = 1000.0
+duration = 0.5
+output_rate = 16000.0
 
 [base.rotation]
 rate_amplitude = 0.5
@@ -85,19 +86,18 @@ fn peak_of(runs: u32) -> u64 {
 }
 
 #[test]
-fn ensemble_memory_grows_only_by_the_band_values_of_each_run() {
-    let (few, many) = (40u32, 640u32);
+fn ensemble_memory_does_not_grow_with_the_run_count() {
+    // both beyond the 2²¹ / 8001 = 262 runs held exactly, so both hold the same state
+    let (few, many) = (300u32, 1200u32);
     let (small, large) = (peak_of(few), peak_of(many));
     eprintln!("peak: {few} runs {small} B, {many} runs {large} B");
-    let samples = 2001u64;
-    let band = 16 * samples * u64::from(many - few);
-    // the band values, their Vec headers and the runs' metrics and PSDs (1001 bins of 8 bytes
-    // each: half as much again), and 8 MB for allocator and thread noise
-    let allowed = band + band / 2 + (8 << 20);
+    // 1200 runs held as before would add 900 × 8001 × 16 B = 115 MB; allow 8 MB for allocator
+    // and thread noise
+    let allowed = 8 << 20;
     assert!(
         large.saturating_sub(small) <= allowed,
         "{few} runs: {small} B, {many} runs: {large} B; growth {} B > {allowed} B",
-        large - small
+        large.saturating_sub(small)
     );
     assert!(large < 100 << 20, "{many} runs: {large} B");
 }

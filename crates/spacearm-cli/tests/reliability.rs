@@ -885,21 +885,22 @@ fn the_shipped_sweep_files_run() {
 #[test]
 fn an_ensemble_too_large_to_hold_is_refused_up_front() {
     let tmp = tempfile::tempdir().unwrap();
-    write(
-        tmp.path(),
-        "noisy.toml",
-        &format!(
-            "{SMALL}[[base.disturbance]]\nchannel = \"rotation_rate\"\nspectrum = \"band\"\nhigh = 5.0\nrms = 0.1\nseed = 1\n"
-        ),
-    );
-    // 10⁶ runs × 51 samples × 2 signals = 1.02·10⁸ is allowed; 3·10⁶ runs are not
+    let noisy = |duration: &str, rate: &str| {
+        SMALL
+            .replace("duration = 0.5", &format!("duration = {duration}"))
+            .replace("output_rate = 100.0", &format!("output_rate = {rate}"))
+            + "[[base.disturbance]]\nchannel = \"rotation_rate\"\nspectrum = \"band\"\nhigh = 5.0\nrms = 0.1\nseed = 1\n"
+    };
+    // the statistics' memory is bounded by the samples, not the runs: 6·10⁶ samples × 2
+    // signals × (9 held runs + 16 values of streaming state) = 3·10⁸ values > 2.5·10⁸
+    write(tmp.path(), "long.toml", &noisy("6.0", "1e6"));
     let o = run_in(
         tmp.path(),
-        &["ensemble", "noisy.toml", "--runs", "3000000", "--out", "o"],
+        &["ensemble", "long.toml", "--runs", "100", "--out", "o"],
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("--runs 3000000 × 51 samples is too much to hold"),
+        stderr(&o).contains("6000001 samples per run are too many for an ensemble's statistics"),
         "{}",
         stderr(&o)
     );

@@ -40,8 +40,8 @@ pub struct EnsembleChunk {
 #[pymethods]
 impl EnsemblePlan {
     /// Check an ensemble of `runs` runs of `scenario` with seed `seed` (as `spacearm
-    /// ensemble --runs --seed`): every run's
-    /// `ender_dx`, `ender_dy` are kept (at most 2.5e8 values). Raises `ScenarioError`.
+    /// ensemble --runs --seed`): its statistics hold at most 2.5e8 values (a bound on the
+    /// samples per run, whatever the runs). Raises `ScenarioError`.
     #[new]
     fn new(py: Python<'_>, scenario: Py<PyScenario>, runs: usize, seed: u64) -> PyResult<Self> {
         let model = scenario.get().model.clone();
@@ -52,8 +52,9 @@ impl EnsemblePlan {
         }
         if !ensemble.fits(runs) {
             return Err(err(format!(
-                "runs={runs} × {} samples is too much to hold (at most {} stored values); use fewer runs or a lower output_rate",
+                "{} samples per run are too many for an ensemble's statistics ({} values to hold, at most {}); use a lower output_rate or a shorter duration",
                 ensemble.samples,
+                ensemble::held_values(ensemble.samples, runs),
                 ensemble::MAX_STORED
             )));
         }
@@ -161,8 +162,11 @@ impl EnsemblePlan {
         }
         let samples = self.ensemble.samples;
         // the reduction of the CLI: band statistics per sample and the mean PSD, in run order
-        let (band, mean_psd) =
-            py.detach(|| (ensemble::band(&runs, samples), ensemble::mean_psd(&runs)));
+        let (band, mean_psd) = py.detach(|| {
+            let mut red = ensemble::Reduction::new(samples, runs.len());
+            runs.iter().for_each(|r| red.push(r));
+            (red.band(), red.mean_psd())
+        });
         let array = |v: Vec<f64>| PyArray1::from_vec(py, v).into_any();
 
         // runs.csv: run, seed0…, the metrics

@@ -7,7 +7,7 @@
 //!
 //! ```text
 //! Model ──simulate──▶ Simulation ──summary::summarize──▶ Summary (summary.json)
-//! Model ──ensemble::Ensemble::run(k)──▶ EnsembleRun ──ensemble::{band, mean_psd}──▶ ensemble.csv, psd.csv
+//! Model ──ensemble::Ensemble::run(k)──▶ EnsembleRun ──ensemble::Reduction::push──▶ ensemble.csv, psd.csv
 //! Model + sweep::SweepSpec ──sweep::Plan::run(k)──▶ Run ──sweep::row──▶ Row (one line of results.csv)
 //! Model + fit::FitSpec ──fit::Problem::new──▶ Problem ──fit::fit──▶ Fit (fit.json, the fitted model)
 //! ```
@@ -23,6 +23,7 @@ pub mod ensemble;
 pub mod error;
 pub mod fit;
 pub mod modes;
+pub mod quantile;
 pub mod runner;
 pub mod summary;
 pub mod sweep;

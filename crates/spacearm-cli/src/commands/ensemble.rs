@@ -4,8 +4,9 @@
 //! The runs, their seeds and the reduction are [`spacearm_study::ensemble`]'s (the same code
 //! as Python's `spacearm.ensemble`): run k replaces the seed of every `[[base.disturbance]]` j
 //! by a draw of ChaCha8 seeded with S on stream k, so each run is independent of the others,
-//! of the thread that runs it and of the number of runs. Results are kept per run and reduced
-//! in run order, so the output is byte-identical for any number of threads. This module
+//! of the thread that runs it and of the number of runs. Each result is reduced as it comes, in
+//! run order ([`Reduction`]: the memory does not grow with the number of runs), and its row of
+//! `runs.csv` written, so the output is byte-identical for any number of threads. This module
 //! stages, runs them in parallel, draws and writes.
 //!
 //! | file           | content                                                                  |
@@ -16,8 +17,8 @@
 //! | `band.{png,svg}`, `psd.{png,svg}` | the percentile band of `ender_dy` over time; the averaged PSD |
 //! | `ensemble.json`| the settings, counts and wall time                                       |
 //!
-//! Percentiles: linear interpolation between order statistics (NumPy's default, "linear").
-//! Welch: Hann, 2 s segments (or the whole record if shorter), 50 % overlap, mean removed.
+//! Percentiles: exact (linear interpolation between order statistics, NumPy's default) while
+//! runs × samples ≤ 2²¹, else P² estimates (spacearm_study::quantile). Welch: Hann, 2 s segments (or the whole record if shorter), 50 % overlap, mean removed.
 
 use std::io::Write;
 
@@ -27,8 +28,8 @@ const COMMAND: &str = "ensemble";
 use anyhow::{Context, anyhow};
 use serde::Serialize;
 use spacearm_study::ensemble::{
-    Ensemble, EnsembleRun, MAX_STORED, RunError, SEED_DERIVATION, band_columns, mean_psd,
-    percentile, psd_frequencies, runs_columns,
+    Ensemble, EnsembleRun, MAX_STORED, Reduction, RunError, SEED_DERIVATION, band_columns,
+    held_values, psd_frequencies, runs_columns,
 };
 
 use crate::cli::EnsembleArgs;
@@ -71,12 +72,12 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
     let staging = Staging::begin(&args.out, COMMAND)?;
     let start = std::time::Instant::now();
 
-    let results = run_all(&ens, args, runs)?;
-    interrupt::check()?;
-    // reduce in run order
     let out = staging.path();
-    let mean_psd = write_tables(out, &model, ens.disturbances, &results)?;
-    draw_figures(out, &model, &results, &mean_psd)?;
+    let reduction = run_all(&ens, args, runs, &out.join("runs.csv"))?;
+    interrupt::check()?;
+    let (band, mean_psd) = (reduction.band(), reduction.mean_psd());
+    write_tables(out, &model, &band, &mean_psd)?;
+    draw_figures(out, &model, runs, &band, &mean_psd)?;
     interrupt::check()?;
     crate::output::write_json(
         &out.join("ensemble.json"),
@@ -107,25 +108,34 @@ pub fn ensemble(args: &EnsembleArgs) -> CliResult<()> {
     Ok(())
 }
 
-/// Refuse an ensemble whose stored runs would not fit in memory (bad input).
+/// Refuse an ensemble whose reduction would not fit in memory (bad input).
 fn check_size(ens: &Ensemble, runs: usize, samples: usize) -> CliResult<()> {
     if ens.fits(runs) {
         return Ok(());
     }
     Err(CliError::bad_input(anyhow!(
-        "--runs {runs} × {samples} samples is too much to hold (at most {MAX_STORED} stored values); use fewer runs or a lower output_rate"
+        "{samples} samples per run are too many for an ensemble's statistics ({} values to hold, at most {MAX_STORED}); use a lower output_rate or a shorter duration",
+        held_values(samples, runs)
     )))
 }
 
-/// The `runs` runs on the parallel runner, in run order (stopped by a failure or a signal).
-fn run_all(ens: &Ensemble, args: &EnsembleArgs, runs: usize) -> CliResult<Vec<EnsembleRun>> {
+/// The `runs` runs on the parallel runner, reduced in run order, each run's row written to
+/// `runs.csv` as it comes (stopped by a failure or a signal).
+fn run_all(
+    ens: &Ensemble,
+    args: &EnsembleArgs,
+    runs: usize,
+    runs_csv: &std::path::Path,
+) -> CliResult<Reduction> {
     let bar = crate::progress::count_bar(runs as u64, args.quiet, "ensemble");
     let jobs = runner::threads(args.jobs, runs);
-    let mut results = Vec::with_capacity(runs);
+    let mut reduction = Reduction::new(ens.samples, runs);
+    let mut table = RunsCsv::create(runs_csv, ens.disturbances).failure()?;
     let ran = runner::run(
         runs,
         jobs,
-        runs,
+        // a few results may wait for a slower earlier one, not all
+        4 * jobs,
         |i, stop| {
             let r = ens.run(i, &mut |_| {
                 interrupt::phase("integrating");
@@ -141,62 +151,54 @@ fn run_all(ens: &Ensemble, args: &EnsembleArgs, runs: usize) -> CliResult<Vec<En
                 Err(e) => Err(CliError::failure(e).into()),
             }
         },
-        |_, r| {
-            results.push(r);
-            Ok(())
+        |i, r: EnsembleRun| {
+            reduction.push(&r);
+            table.row(i, &r).failure()
         },
     );
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     ran.map_err(|stop| super::stopped(stop, |i| format!("run {i}")))?;
-    Ok(results)
+    table.finish().failure()?;
+    Ok(reduction)
 }
 
-/// `ensemble.csv`, `runs.csv` and `psd.csv` into `out`; returns the averaged PSD (m²/Hz).
+/// `ensemble.csv` and `psd.csv` (the averaged PSD, m²/Hz) into `out` (`runs.csv` is written
+/// as the runs come).
 fn write_tables(
     out: &std::path::Path,
     model: &spacearm::Model,
-    disturbances: usize,
-    results: &[EnsembleRun],
-) -> CliResult<Vec<f64>> {
-    write_ensemble_csv(&out.join("ensemble.csv"), &model.sample_times(), results).failure()?;
+    band: &[[f64; 10]],
+    mean_psd: &[f64],
+) -> CliResult<()> {
+    write_ensemble_csv(&out.join("ensemble.csv"), &model.sample_times(), band).failure()?;
     interrupt::phase("writing");
     interrupt::check()?;
-    write_runs_csv(&out.join("runs.csv"), disturbances, results).failure()?;
     let freqs = psd_frequencies(model, model.sample_count());
-    let mean_psd = mean_psd(results);
     let mut s = String::from("frequency_hz,ender_dy_psd\n");
-    for (f, p) in freqs.iter().zip(&mean_psd) {
+    for (f, p) in freqs.iter().zip(mean_psd) {
         s.push_str(&format!("{f},{p}\n"));
     }
     std::fs::write(out.join("psd.csv"), s)
         .context("cannot write psd.csv")
         .failure()?;
-    Ok(mean_psd)
+    Ok(())
 }
 
 /// `band.{png,svg}` (5/50/95 % of `ender_dy` over time, mm) and `psd.{png,svg}` into `out`.
 fn draw_figures(
     out: &std::path::Path,
     model: &spacearm::Model,
-    results: &[EnsembleRun],
+    runs: usize,
+    band: &[[f64; 10]],
     mean_psd: &[f64],
 ) -> CliResult<()> {
     let t = model.sample_times();
     let freqs = psd_frequencies(model, model.sample_count());
-    let (mut lo, mut med, mut hi) = (Vec::new(), Vec::new(), Vec::new());
-    let mut col = vec![0.0; results.len()];
-    for k in 0..model.sample_count() {
-        for (c, r) in col.iter_mut().zip(results) {
-            *c = r.dy[k] * 1e3;
-        }
-        col.sort_by(f64::total_cmp);
-        lo.push(percentile(&col, 5.0));
-        med.push(percentile(&col, 50.0));
-        hi.push(percentile(&col, 95.0));
-    }
-    let runs = results.len();
+    // ender_dy's p05, p50, p95 are the band's columns 7, 8, 9 (after dx's five and dy's mean, std)
+    let mm = |c: usize| -> Vec<f64> { band.iter().map(|row| row[c] * 1e3).collect() };
+    let (lo, med, hi) = (mm(7), mm(8), mm(9));
     for ext in ["png", "svg"] {
         let p = out.join(format!("band.{ext}"));
         spacearm_plot::band(
@@ -237,42 +239,59 @@ fn draw_figures(
     Ok(())
 }
 
-fn write_ensemble_csv(
-    path: &std::path::Path,
-    t: &[f64],
-    runs: &[EnsembleRun],
-) -> anyhow::Result<()> {
+fn write_ensemble_csv(path: &std::path::Path, t: &[f64], band: &[[f64; 10]]) -> anyhow::Result<()> {
     let mut w = std::io::BufWriter::new(
         std::fs::File::create(path)
             .with_context(|| format!("cannot create `{}`", path.display()))?,
     );
     writeln!(w, "{}", band_columns().join(","))?;
-    let mut scratch = Vec::with_capacity(runs.len());
-    for (k, tk) in t.iter().enumerate() {
-        write!(w, "{tk}")?;
-        for v in spacearm_study::ensemble::band_row(runs, k, &mut scratch) {
-            write!(w, ",{v}")?;
+    // `{x}` of every value, by the faster writer of the same bytes
+    for (tk, row) in t.iter().zip(band) {
+        crate::decimal::write_display(&mut w, *tk)?;
+        for &v in row {
+            w.write_all(b",")?;
+            crate::decimal::write_display(&mut w, v)?;
         }
-        writeln!(w)?;
+        w.write_all(b"\n")?;
     }
     w.flush()?;
     Ok(())
 }
 
-fn write_runs_csv(
-    path: &std::path::Path,
-    n_dist: usize,
-    runs: &[EnsembleRun],
-) -> anyhow::Result<()> {
-    let mut s = runs_columns(n_dist).join(",");
-    s.push('\n');
-    for (i, r) in runs.iter().enumerate() {
-        debug_assert_eq!(r.seeds.len(), n_dist);
+/// `runs.csv`, one row per run as the runs come in run order.
+struct RunsCsv {
+    w: std::io::BufWriter<std::fs::File>,
+    path: std::path::PathBuf,
+    disturbances: usize,
+}
+
+impl RunsCsv {
+    fn create(path: &std::path::Path, disturbances: usize) -> anyhow::Result<RunsCsv> {
+        let f = std::fs::File::create(path)
+            .with_context(|| format!("cannot create `{}`", path.display()))?;
+        let mut w = std::io::BufWriter::new(f);
+        writeln!(w, "{}", runs_columns(disturbances).join(","))
+            .with_context(|| format!("cannot write `{}`", path.display()))?;
+        Ok(RunsCsv {
+            w,
+            path: path.to_path_buf(),
+            disturbances,
+        })
+    }
+
+    /// Run `i`'s row: its index, seeds and metrics.
+    fn row(&mut self, i: usize, r: &EnsembleRun) -> anyhow::Result<()> {
+        debug_assert_eq!(r.seeds.len(), self.disturbances);
         let mut row = vec![i.to_string()];
         row.extend(r.seeds.iter().map(|s| s.to_string()));
         row.extend(r.metrics.iter().map(|v| v.to_string()));
-        s.push_str(&row.join(","));
-        s.push('\n');
+        writeln!(self.w, "{}", row.join(","))
+            .with_context(|| format!("cannot write `{}`", self.path.display()))
     }
-    std::fs::write(path, s).with_context(|| format!("cannot write `{}`", path.display()))
+
+    fn finish(mut self) -> anyhow::Result<()> {
+        self.w
+            .flush()
+            .with_context(|| format!("cannot write `{}`", self.path.display()))
+    }
 }
