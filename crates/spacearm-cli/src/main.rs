@@ -15,6 +15,7 @@
 
 mod cli;
 mod commands;
+mod decimal;
 mod error;
 mod figures;
 #[cfg(test)]

@@ -77,13 +77,14 @@ pub fn write_csv(path: &Path, traj: &Trajectory) -> Result<()> {
 
 /// Write `x` exactly (the shortest decimal that reads back to the same bits): positional for
 /// 1e-4 ≤ |x| < 1e15 and zero, scientific otherwise (`1.4617991701357344e-30` rather than 46
-/// digits of zeros). Both forms are Rust's shortest round-trip formatting.
+/// digits of zeros). Both forms are Rust's shortest round-trip formatting (`{x}`, `{x:e}`),
+/// written by [`crate::decimal`].
 pub fn write_number(w: &mut impl Write, x: f64) -> std::io::Result<()> {
     let a = x.abs();
     if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
-        write!(w, "{x}")
+        crate::decimal::write_display(w, x)
     } else {
-        write!(w, "{x:e}")
+        crate::decimal::write_exponential(w, x)
     }
 }
 

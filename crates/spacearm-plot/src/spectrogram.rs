@@ -152,11 +152,25 @@ impl Figure for Spectrogram<'_> {
             .collect();
         let mut image = vec![255u8; pw * ph * 3];
         for (j, rc) in row_cell.iter().enumerate() {
+            // a row over the same frequency cell as the row above is that row again; along a
+            // row, neighbouring pixels over the same time cell share its colour
+            if j > 0 && row_cell[j - 1] == *rc {
+                image.copy_within(3 * (j - 1) * pw..3 * j * pw, 3 * j * pw);
+                continue;
+            }
+            let mut last: Option<(usize, (u8, u8, u8))> = None;
             for (i, cc) in column_cell.iter().enumerate() {
                 let (Some(t), Some(f)) = (cc, rc) else {
                     continue;
                 };
-                let (r, g, b) = self.colour(self.shown[t * self.n_freqs + f]);
+                let (r, g, b) = match last {
+                    Some((lt, c)) if lt == *t => c,
+                    _ => {
+                        let c = self.colour(self.shown[t * self.n_freqs + f]);
+                        last = Some((*t, c));
+                        c
+                    }
+                };
                 let k = 3 * (j * pw + i);
                 image[k..k + 3].copy_from_slice(&[r, g, b]);
             }
@@ -322,6 +336,7 @@ pub fn spectrogram(
     };
 
     // shown value per cell, and the colour range over the visible frequency bins
+    let visible_bins = freq_edges.partition_point(|e| *e < f_hi).min(nf);
     let shown: Vec<f64> = match colour_scale {
         ColourScale::Linear => values
             .iter()
@@ -335,10 +350,13 @@ pub fn spectrogram(
                     expected: "a finite negative level in dB below the largest cell, e.g. -60",
                 });
             }
-            // 10·log10 v; v ≤ 0 is −∞ (drawn at the floor), non-finite v has no value
+            // 10·log10 v; v ≤ 0 is −∞ (drawn at the floor), non-finite v has no value; only
+            // the visible bins (those above the frequency cut are never drawn)
             values
                 .iter()
-                .map(|&v| match v {
+                .enumerate()
+                .map(|(k, &v)| match v {
+                    _ if k % nf >= visible_bins => f64::NAN,
                     v if v > 0.0 && v.is_finite() => 10.0 * v.log10(),
                     v if v.is_finite() => f64::NEG_INFINITY,
                     _ => f64::NAN,
@@ -346,7 +364,6 @@ pub fn spectrogram(
                 .collect()
         }
     };
-    let visible_bins = freq_edges.partition_point(|e| *e < f_hi).min(nf);
     let visible = (0..nt).flat_map(|t| shown[t * nf..t * nf + visible_bins].iter().copied());
     let no_data = || PlotError::NoFiniteData {
         what: format!("spectrogram \"{title}\""),

@@ -23,6 +23,11 @@ pub enum Detrend {
     Linear,
 }
 
+thread_local! {
+    static PLANNER: std::cell::RefCell<RealFftPlanner<f64>> =
+        std::cell::RefCell::new(RealFftPlanner::new());
+}
+
 /// A forward real FFT of length `nfft`, planned once, with its input, output and
 /// scratch buffers.
 pub(crate) struct RealFft {
@@ -33,9 +38,12 @@ pub(crate) struct RealFft {
 }
 
 impl RealFft {
-    /// Plans a transform of length `nfft` (≥ 1).
+    /// Plans a transform of length `nfft` (≥ 1). The plan comes from this thread's planner,
+    /// which keeps every plan it made: the metrics of each run of an ensemble, a sweep or a
+    /// fit plan the same lengths again, and planning (twiddles, the choice of algorithm) cost
+    /// more than some of the transforms. The same length gets the same plan, so the same bits.
     pub(crate) fn new(nfft: usize) -> Self {
-        let plan = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+        let plan = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(nfft));
         let input = plan.make_input_vec();
         let output = plan.make_output_vec();
         let scratch = plan.make_scratch_vec();

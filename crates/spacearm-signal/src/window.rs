@@ -16,6 +16,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SignalError;
 
+/// Windows kept per thread by [`Window::coefficients`] (the most recently used last).
+const WINDOW_CACHE: usize = 4;
+
+thread_local! {
+    static WINDOWS: std::cell::RefCell<Vec<(Window, usize, Vec<f64>)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// A window function. See the [module docs](self) for the periodic form.
 ///
 /// | variant       | coefficients a_j                                            | SciPy name | coherent gain | ENBW (bins) |
@@ -90,6 +98,27 @@ impl Window {
         if n == 1 {
             return vec![1.0];
         }
+        // the last few windows of this thread, computed once (the metrics of every run ask for
+        // the same lengths again): the same values, without n cosines each time
+        WINDOWS.with(|cache| {
+            let mut cache = cache.borrow_mut();
+            if let Some(i) = cache.iter().position(|(w, len, _)| *w == self && *len == n) {
+                let hit = cache.remove(i);
+                let values = hit.2.clone();
+                cache.push(hit);
+                return values;
+            }
+            let values = self.compute(n);
+            if cache.len() == WINDOW_CACHE {
+                cache.remove(0);
+            }
+            cache.push((self, n, values.clone()));
+            values
+        })
+    }
+
+    /// [`Window::coefficients`] without the cache.
+    fn compute(self, n: usize) -> Vec<f64> {
         let a = self.cosine_coefficients();
         (0..n)
             .map(|i| {
