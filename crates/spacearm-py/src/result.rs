@@ -143,10 +143,18 @@ impl SimResult {
         &self.model.name
     }
 
-    /// The output it was simulated with: "full" or "ender".
+    /// The output it was simulated with: "full", "ender" or "columns" (the scenario's
+    /// `[output] columns` or a list given to `simulate`).
     #[getter]
     fn output(&self) -> &'static str {
         output_name(&self.output)
+    }
+
+    /// The scenario's `[output] format` ("csv", "parquet" or "npz"): the file `spacearm run`
+    /// writes these columns to (`timeseries.csv`, `.parquet`, `.npz`).
+    #[getter]
+    fn format(&self) -> &'static str {
+        self.model.output.format.name()
     }
 
     /// The wall-clock time of the simulation (s).
@@ -332,10 +340,13 @@ impl SimResult {
         let (text, output, names, columns, stats, captures, wall_time_s) = state;
         let model = spacearm::scenario::load_str(&text, "pickle")
             .map_err(|e| crate::errors::scenario_error(py, &e))?;
-        let output = if output == "ender" {
-            Output::Ender
-        } else {
-            Output::Full
+        let output = match output.as_str() {
+            "ender" => Output::Ender,
+            "columns" => Output::Columns(
+                spacearm::columns::Selection::parse(model.n(), &names)
+                    .map_err(|e| PyValueError::new_err(format!("a Result pickle: {e}")))?,
+            ),
+            _ => Output::Full,
         };
         let captures = captures
             .iter()

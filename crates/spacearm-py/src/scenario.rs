@@ -78,6 +78,39 @@ fn linearize_error(e: LinearizeError) -> PyErr {
     PyValueError::new_err(python_words(&e))
 }
 
+impl PyScenario {
+    /// The `Output` of `simulate(output=…)`: None → the scenario's `[output] columns`.
+    fn output_of(&self, output: Option<&Bound<'_, PyAny>>) -> PyResult<Output> {
+        let n = self.model.n();
+        let columns = |names: &[String]| {
+            spacearm::columns::Selection::parse(n, names)
+                .map(Output::Columns)
+                .map_err(|e| PyValueError::new_err(format!("{}: output: {e}", self.model.name)))
+        };
+        let Some(output) = output else {
+            return match &self.model.output.columns {
+                None => Ok(Output::Full),
+                Some(names) => columns(names),
+            };
+        };
+        if let Ok(name) = output.extract::<String>() {
+            return match name.as_str() {
+                "full" => Ok(Output::Full),
+                "ender" => Ok(Output::Ender),
+                other => Err(PyValueError::new_err(format!(
+                    "output must be None, \"full\", \"ender\" or a list of column names, got {other:?}"
+                ))),
+            };
+        }
+        let names: Vec<String> = output.extract().map_err(|_| {
+            PyValueError::new_err(
+                "output must be None, \"full\", \"ender\" or a list of column names",
+            )
+        })?;
+        columns(&names)
+    }
+}
+
 #[pymethods]
 impl PyScenario {
     /// The case name (the `name` key, or the file stem).
@@ -214,23 +247,23 @@ impl PyScenario {
 
     /// Simulate over [0, duration] and return the sampled `Result`.
     ///
-    /// `output="full"` gives every column of docs/scenario.md (angles, rates, ender motion,
-    /// base motion, loads, torques by source, energies); `output="ender"` only `t`, the joint
-    /// angles and rates and `ender_dx`, `ender_dy` (faster, for ensembles and sweeps).
+    /// `output=None` (the default) gives the columns of the scenario's `[output] columns` —
+    /// the columns `spacearm run` writes, computed alone — or every column when it names none;
+    /// `"full"` every column of docs/scenario.md (angles, rates, ender motion, base motion,
+    /// loads, torques by source, energies); `"ender"` only `t`, the joint angles and rates and
+    /// `ender_dx`, `ender_dy` (faster, for ensembles and sweeps); a list of groups and column
+    /// names (as `[output] columns`) those columns.
     ///
     /// The GIL is released while the simulation runs, so threads can simulate in parallel.
-    /// Raises `SimulationError` when the integration fails and `KeyboardInterrupt` on Ctrl-C.
-    #[pyo3(signature = (output = "full"))]
-    fn simulate<'py>(&self, py: Python<'py>, output: &str) -> PyResult<Bound<'py, PyAny>> {
-        let output = match output {
-            "full" => Output::Full,
-            "ender" => Output::Ender,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "output must be \"full\" or \"ender\", got {other:?}"
-                )));
-            }
-        };
+    /// Raises `ValueError` for an unknown output or column, `SimulationError` when the
+    /// integration fails and `KeyboardInterrupt` on Ctrl-C.
+    #[pyo3(signature = (output = None))]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        output: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let output = self.output_of(output)?;
         let model = &self.model;
         let mut interrupt: Option<PyErr> = None;
         let start = std::time::Instant::now();

@@ -211,10 +211,11 @@ class Scenario:
     def with_table(self, key_path: str, table: Mapping[str, Any]) -> Scenario:
         """A copy with `table` appended to the array of tables at `key_path` (`"load"`,
         `"capture"`, `"base.disturbance"`), re-validated. Raises `KeyError` or `ScenarioError`."""
-    def simulate(self, output: Literal["full", "ender"] = "full") -> Result:
-        """Simulate over [0, duration], releasing the GIL. `"ender"`: only `t`, the angles and
-        rates, `ender_dx`, `ender_dy`. Raises `SimulationError` or, on Ctrl-C,
-        `KeyboardInterrupt`."""
+    def simulate(self, output: Literal["full", "ender"] | Sequence[str] | None = None) -> Result:
+        """Simulate over [0, duration], releasing the GIL. `None`: the scenario's `[output]
+        columns` (every column if it names none); `"full"`: every column; `"ender"`: only `t`,
+        the angles and rates, `ender_dx`, `ender_dy`; a list: those groups and columns. Raises
+        `ValueError`, `SimulationError` or, on Ctrl-C, `KeyboardInterrupt`."""
     def modes(self, linearization: _Rule = "tangent", amplitude: float | None = None) -> Modes:
         """Poles and modes about rest, as `spacearm modes --json` (friction by `linearization`;
         `equivalent` needs the joint-rate `amplitude`, rad/s). Raises `ValueError`."""
@@ -293,8 +294,11 @@ class Result(dict[str, _Array]):
     def name(self) -> str:
         """The scenario's name."""
     @property
-    def output(self) -> Literal["full", "ender"]:
+    def output(self) -> Literal["full", "ender", "columns"]:
         """The output it was simulated with."""
+    @property
+    def format(self) -> Literal["csv", "parquet", "npz"]:
+        """The scenario's `[output] format`: the file `spacearm run` writes these columns to."""
     @property
     def wall_time_s(self) -> float:
         """Wall-clock time of the simulation (s)."""
