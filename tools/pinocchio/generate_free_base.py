@@ -27,7 +27,6 @@ Run through ``tools/pinocchio/run.sh`` (creates the venv with the pinned version
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import tomllib
@@ -38,13 +37,15 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import generate_reference as ref  # noqa: E402  (shared force laws, paper arm, formatting)
+import generate_reference as ref  # noqa: E402  (shared force laws, paper arm)
+import refdata as rd  # noqa: E402  (scenario text, provenance, JSON files)
 
 SEED = 20251112
+GENERATOR = "generate_free_base.py"
 N_RANDOM_PER_SIZE = 40
 
-DYNAMICS_PATH = ref.DATA_DIR / "pinocchio_free_dynamics.json"
-TRAJECTORIES_PATH = ref.DATA_DIR / "pinocchio_free_trajectories.json"
+DYNAMICS_PATH = rd.DATA_DIR / "pinocchio_free_dynamics.json"
+TRAJECTORIES_PATH = rd.DATA_DIR / "pinocchio_free_trajectories.json"
 RTOL, ATOL = 1e-12, 1e-14
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -353,70 +354,23 @@ def make_dynamics(rng):
 
 def scenario_toml(sc):
     """The scenario dict in the spacearm scenario format (with the free-base keys)."""
-    out = [
-        f'name = "{sc["name"]}"',
-        f"duration = {ref.fmt(sc['duration'])}",
-        f"output_rate = {ref.fmt(sc['output_rate'])}",
-        "",
-        "[solver]",
-        'method = "dop853"',
-        "rtol = 1e-12",
-        "atol = 1e-14",
-    ]
-    for l in sc["links"]:
-        out += ["", "[[link]]"] + [f"{k} = {ref.fmt(l[k])}" for k in ("length", "com", "mass", "inertia")]
-    for j in sc["joints"]:
-        out += ["", "[[joint]]", f"stiffness = {ref.fmt(j['stiffness'])}", f"rest_angle = {ref.fmt(j['rest_angle'])}"]
-        out += ["", "[joint.friction]", 'model = "stribeck-tanh"']
-        out += [f"{k} = {ref.fmt(j['friction'][k])}" for k in ref.FRICTION_KEYS]
     b = sc["base"]
-    out += [
-        "",
-        "[initial]",
-        f"angles = {ref.fmt_vec(sc['initial']['angles'])}",
-        f"rates = {ref.fmt_vec(sc['initial']['rates'])}",
+    out = rd.toml_head(sc) + rd.toml_arm(sc) + rd.toml_initial(sc) + [
         "",
         "[base]",
         "free = true",
-        f"mass = {ref.fmt(b['mass'])}",
-        f"inertia = {ref.fmt(b['inertia'])}",
-        f"mount = {ref.fmt_vec(b['mount'])}",
-        f"velocity = {ref.fmt_vec(b['velocity'])}",
-        f"rate = {ref.fmt(b['rate'])}",
+        f"mass = {rd.fmt(b['mass'])}",
+        f"inertia = {rd.fmt(b['inertia'])}",
+        f"mount = {rd.fmt_vec(b['mount'])}",
+        f"velocity = {rd.fmt_vec(b['velocity'])}",
+        f"rate = {rd.fmt(b['rate'])}",
     ]
     if b.get("attitude") is not None:
         a = b["attitude"]
-        out += ["", "[base.attitude]"] + [f"{k} = {ref.fmt(a[k])}" for k in ("kp", "kd", "target")]
-    for ld in b.get("load", []):
-        out += [
-            "",
-            "[[base.load]]",
-            f"start = {ref.fmt(ld['start'])}",
-            f"duration = {ref.fmt(ld['duration'])}",
-            f"force = {ref.fmt_vec(ld['force'])}",
-            f"moment = {ref.fmt(ld['moment'])}",
-        ]
-    for ld in sc.get("load", []):
-        out += [
-            "",
-            "[[load]]",
-            f"start = {ref.fmt(ld['start'])}",
-            f"duration = {ref.fmt(ld['duration'])}",
-            f"force = {ref.fmt_vec(ld['force'])}",
-            f"moment = {ref.fmt(ld['moment'])}",
-        ]
-    for c in sc.get("capture", []):
-        out += [
-            "",
-            "[[capture]]",
-            f"time = {ref.fmt(c['time'])}",
-            f"mass = {ref.fmt(c['mass'])}",
-            f"inertia = {ref.fmt(c['inertia'])}",
-            f"offset = {ref.fmt(c['offset'])}",
-        ]
-        if "velocity" in c:
-            out += [f"velocity = {ref.fmt_vec(c['velocity'])}", f"angular_velocity = {ref.fmt(c['angular_velocity'])}"]
-    return "\n".join(out) + "\n"
+        out += ["", "[base.attitude]"] + [f"{k} = {rd.fmt(a[k])}" for k in ("kp", "kd", "target")]
+    out += rd.toml_loads("base.load", b.get("load", [])) + rd.toml_loads("load", sc.get("load", []))
+    out += rd.toml_captures(sc.get("capture", []))
+    return rd.toml_text(out)
 
 
 def load_scenario(text):
@@ -664,10 +618,7 @@ def main():
     rng = np.random.default_rng(SEED)
     samples = make_dynamics(rng)
     print(f"free dynamics: {len(samples)} samples, all cross-checks passed")
-    prov = ref.provenance()
-    prov["generator"] = "tools/pinocchio/generate_free_base.py"
-    prov["seed"] = SEED
-    ref.write_json(DYNAMICS_PATH, {"provenance": prov, "samples": samples})
+    rd.write_json(DYNAMICS_PATH, {"provenance": rd.provenance(GENERATOR, SEED), "samples": samples})
 
     cases = []
     for sc_dict in scenarios():
@@ -676,11 +627,8 @@ def main():
         check_trajectory(sc, rec, y)
         print(f"trajectory {sc['name']}: {len(rec['t'])} samples, {len(rec['captures'])} plastic capture(s)")
         cases.append(rec)
-    prov = dict(prov)
-    prov["integrator"] = (
-        f"scipy.integrate.solve_ivp(method='DOP853', rtol={RTOL}, atol={ATOL}), piecewise between event times"
-    )
-    ref.write_json(TRAJECTORIES_PATH, {"provenance": prov, "cases": cases})
+    prov = rd.provenance(GENERATOR, SEED, rd.dop853_integrator(RTOL, ATOL))
+    rd.write_json(TRAJECTORIES_PATH, {"provenance": prov, "cases": cases})
 
 
 if __name__ == "__main__":

@@ -22,24 +22,23 @@ versions); the script itself takes no arguments.
 
 from __future__ import annotations
 
-import datetime as _dt
-import json
 import math
-import platform
 import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import scipy
 from scipy.integrate import solve_ivp
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import refdata as rd  # noqa: E402  (scenario text, provenance, JSON files)
+from refdata import DATA_DIR, FRICTION_KEYS  # noqa: E402,F401  (also used by the other scripts)
 
 SEED = 20240607
 N_RANDOM_PER_SIZE = 40
 
-ROOT = Path(__file__).resolve().parents[2]
-DATA_DIR = ROOT / "crates" / "spacearm" / "tests" / "data"
+GENERATOR = "generate_reference.py"
 DYNAMICS_PATH = DATA_DIR / "pinocchio_dynamics.json"
 TRAJECTORIES_PATH = DATA_DIR / "pinocchio_trajectories.json"
 
@@ -57,9 +56,6 @@ PAPER_JOINT = {
         "stribeck_sharpness": 1.0,
     },
 }
-
-FRICTION_KEYS = ("viscous", "coulomb", "stribeck", "coulomb_sharpness", "stribeck_sharpness")
-
 
 # --------------------------------------------------------------------------
 # Pinocchio model
@@ -437,70 +433,21 @@ def make_dynamics(rng):
 # --------------------------------------------------------------------------
 
 
-def fmt(x):
-    return repr(float(x))
-
-
-def fmt_vec(v):
-    return "[" + ", ".join(fmt(x) for x in v) + "]"
-
-
 def scenario_toml(sc):
     """Render a scenario dict in the spacearm scenario TOML format."""
-    out = [
-        f'name = "{sc["name"]}"',
-        f"duration = {fmt(sc['duration'])}",
-        f"output_rate = {fmt(sc['output_rate'])}",
-        "",
-        "[solver]",
-        'method = "dop853"',
-        "rtol = 1e-12",
-        "atol = 1e-14",
-    ]
-    for l in sc["links"]:
-        out += ["", "[[link]]"] + [f"{k} = {fmt(l[k])}" for k in ("length", "com", "mass", "inertia")]
-    for j in sc["joints"]:
-        out += ["", "[[joint]]", f"stiffness = {fmt(j['stiffness'])}", f"rest_angle = {fmt(j['rest_angle'])}"]
-        out += ["", "[joint.friction]", 'model = "stribeck-tanh"']
-        out += [f"{k} = {fmt(j['friction'][k])}" for k in FRICTION_KEYS]
-    out += [
-        "",
-        "[initial]",
-        f"angles = {fmt_vec(sc['initial']['angles'])}",
-        f"rates = {fmt_vec(sc['initial']['rates'])}",
+    out = rd.toml_head(sc) + rd.toml_arm(sc) + rd.toml_initial(sc) + [
         "",
         "[base]",
-        f"velocity = {fmt_vec(sc['base']['velocity'])}",
-        f"acceleration = {fmt_vec(sc['base']['acceleration'])}",
+        f"velocity = {rd.fmt_vec(sc['base']['velocity'])}",
+        f"acceleration = {rd.fmt_vec(sc['base']['acceleration'])}",
     ]
     rot = sc["base"].get("rotation")
     if rot is not None:
-        out += [
-            "",
-            "[base.rotation]",
-            f"rate_amplitude = {fmt(rot['rate_amplitude'])}",
-            f"frequency = {fmt(rot['frequency'])}",
-            f"phase = {fmt(rot['phase'])}",
+        out += ["", "[base.rotation]"] + [
+            f"{k} = {rd.fmt(rot[k])}" for k in ("rate_amplitude", "frequency", "phase")
         ]
-    for ld in sc.get("load", []):
-        out += [
-            "",
-            "[[load]]",
-            f"start = {fmt(ld['start'])}",
-            f"duration = {fmt(ld['duration'])}",
-            f"force = {fmt_vec(ld['force'])}",
-            f"moment = {fmt(ld['moment'])}",
-        ]
-    for c in sc.get("capture", []):
-        out += [
-            "",
-            "[[capture]]",
-            f"time = {fmt(c['time'])}",
-            f"mass = {fmt(c['mass'])}",
-            f"inertia = {fmt(c['inertia'])}",
-            f"offset = {fmt(c['offset'])}",
-        ]
-    return "\n".join(out) + "\n"
+    out += rd.toml_loads("load", sc.get("load", [])) + rd.toml_captures(sc.get("capture", []))
+    return rd.toml_text(out)
 
 
 def load_scenario(text):
@@ -754,31 +701,11 @@ def check_independent(sc, y):
 # --------------------------------------------------------------------------
 
 
-def provenance():
-    return {
-        "generator": "tools/pinocchio/generate_reference.py",
-        "command": "tools/pinocchio/run.sh",
-        "pinocchio": pin.__version__,
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "python": platform.python_version(),
-        "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d"),
-        "seed": SEED,
-    }
-
-
-def write_json(path, obj):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(obj, indent=1, allow_nan=False)
-    path.write_text(text + "\n")
-    print(f"wrote {path.relative_to(ROOT)} ({len(text) / 1024:.0f} KiB)")
-
-
 def main():
     rng = np.random.default_rng(SEED)
     samples = make_dynamics(rng)
     print(f"dynamics: {len(samples)} samples, all cross-checks passed")
-    write_json(DYNAMICS_PATH, {"provenance": provenance(), "samples": samples})
+    rd.write_json(DYNAMICS_PATH, {"provenance": rd.provenance(GENERATOR, SEED), "samples": samples})
 
     cases = []
     for sc_dict in scenarios():
@@ -793,9 +720,8 @@ def main():
             msg += f", energy {e0:.6f} -> {e1:.6f} J (balance error {bal:.1e})"
         print(msg)
         cases.append(rec)
-    prov = provenance()
-    prov["integrator"] = "scipy.integrate.solve_ivp(method='DOP853', rtol=1e-12, atol=1e-14), piecewise between event times"
-    write_json(TRAJECTORIES_PATH, {"provenance": prov, "cases": cases})
+    prov = rd.provenance(GENERATOR, SEED, rd.dop853_integrator())
+    rd.write_json(TRAJECTORIES_PATH, {"provenance": prov, "cases": cases})
 
 
 if __name__ == "__main__":
