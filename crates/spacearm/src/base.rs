@@ -207,15 +207,21 @@ impl BaseMotion {
         s
     }
 
-    /// The position of O at time `t` (s), world frame (m), with O at the origin at t = 0:
-    /// velocity·t + ½·acceleration·t² plus the double integral of every acceleration
-    /// disturbance ([`Disturbance::double_integral`], exact sums: for output rows, not for the
-    /// right-hand side).
+    /// The position of O at time `t` (s), world frame (m): velocity·t + ½·acceleration·t² (O at
+    /// the origin at t = 0) or, with a measured motion, the table's (x, y) splines; plus the
+    /// double integral of every acceleration disturbance ([`Disturbance::double_integral`],
+    /// exact sums: for output rows, not for the right-hand side).
     pub fn position(&self, t: f64) -> [f64; 2] {
-        let mut p = [
-            self.velocity[0] * t + 0.5 * self.acceleration[0] * t * t,
-            self.velocity[1] * t + 0.5 * self.acceleration[1] * t * t,
-        ];
+        let mut p = match &self.motion {
+            Some(m) => {
+                let [x, y, _] = m.eval(t);
+                [x[0], y[0]]
+            }
+            None => [
+                self.velocity[0] * t + 0.5 * self.acceleration[0] * t * t,
+                self.velocity[1] * t + 0.5 * self.acceleration[1] * t * t,
+            ],
+        };
         for dist in &self.disturbances {
             match dist.channel() {
                 Channel::AccelerationX => p[0] += dist.double_integral(t),

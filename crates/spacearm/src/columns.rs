@@ -281,7 +281,7 @@ pub const COLUMNS: &[Column] = &[
         "m",
         G::Base,
         S::Forward,
-        "position of O in the world, x (0 at t = 0)",
+        "position of O in the world, x (0 at t = 0; a measured motion: its x)",
         |s, _| s.data.base_position_w[0],
     ),
     column(

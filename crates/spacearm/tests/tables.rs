@@ -262,3 +262,28 @@ fn a_measured_base_motion_is_exclusive_and_must_cover_the_run() {
         "{e}"
     );
 }
+
+/// Regression: with a measured base motion the `base_x`, `base_y` columns were 0 at every
+/// sample (the prescribed base's position ignored the table, found by the Pinocchio reference of
+/// `tests/pinocchio_inputs.rs`); they are the table's x and y, exactly so at its rows.
+#[test]
+fn base_position_columns_follow_a_measured_motion() {
+    let files: &'static [(&str, &str)] = &[("telemetry.csv", MOTION_FILE)];
+    let text = scenario_with_motion("", 1.5);
+    let m = load_str_with(&text, "dir/c.toml", &mut reader(files)).unwrap();
+    let sim = spacearm::simulate(&m).unwrap();
+    let col = |k: &str| sim.trajectory.column(k).unwrap();
+    // rows t = 0, 0.5, 1, 1.5 of MOTION_FILE are samples 0, 50, 100, 150
+    for (k, x, y) in [
+        (0, 0.01, 0.0),
+        (50, 0.04, 0.01),
+        (100, 0.09, 0.0),
+        (150, 0.16, -0.01),
+    ] {
+        let (bx, by) = (col("base_x")[k], col("base_y")[k]);
+        assert!(
+            (bx - x).abs() < 1e-15 && (by - y).abs() < 1e-15,
+            "{k}: ({bx}, {by})"
+        );
+    }
+}
