@@ -2,7 +2,8 @@
 # Regenerates the Pinocchio reference data of crates/spacearm/tests/data/:
 #   pinocchio_dynamics.json, pinocchio_trajectories.json            (generate_reference.py)
 #   pinocchio_free_dynamics.json, pinocchio_free_trajectories.json  (generate_free_base.py)
-# `run.sh` runs both scripts; `run.sh prescribed` or `run.sh free` runs one.
+#   pinocchio_input_dynamics.json, pinocchio_input_trajectories.json (generate_inputs.py)
+# `run.sh` runs the three scripts; `run.sh prescribed`, `run.sh free` or `run.sh inputs` runs one.
 # Creates tools/pinocchio/.venv (git-ignored) on first use.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -14,12 +15,15 @@ fi
 cd "$here/../.."
 which="${1:-all}"
 case "$which" in
-    all|prescribed|free) ;;
-    *) echo "usage: $0 [all|prescribed|free]" >&2; exit 2 ;;
+    all|prescribed|free|inputs) ;;
+    *) echo "usage: $0 [all|prescribed|free|inputs]" >&2; exit 2 ;;
 esac
-if [ "$which" != free ]; then
+if [ "$which" = all ] || [ "$which" = prescribed ]; then
     "$venv/bin/python" tools/pinocchio/generate_reference.py
 fi
-if [ "$which" != prescribed ]; then
+if [ "$which" = all ] || [ "$which" = free ]; then
     "$venv/bin/python" tools/pinocchio/generate_free_base.py
+fi
+if [ "$which" = all ] || [ "$which" = inputs ]; then
+    "$venv/bin/python" tools/pinocchio/generate_inputs.py
 fi
