@@ -575,21 +575,32 @@ def trajectory_record(sc_dict):
     rec["theta_dot"] = theta_dot.tolist()
     sat = np.array([saturated(sc["joints"], tk, theta[k], theta_dot[k]) for k, tk in enumerate(t)])
     rec["saturated_fraction"] = list(np.mean(sat, axis=0))
+    # the output row at each sample: one instant, every source on or off by t itself (a
+    # sample at an event belongs to the piece that starts there)
     cols = {}
-    if sc["free"]:
-        for k, tk in enumerate(t):
+    for k, tk in enumerate(t):
+        f, mz = load_sum(sc["loads"], tk, tk)
+        row = {"load_fx": f[0], "load_fy": f[1], "load_mz": mz}
+        if sc["free"]:
             arm = free.FreeArm(sc["links"], sc["base"], captured_by(sc, tk))
-            q = y[k, :dof]
+            q, v = y[k, :dof], y[k, dof:]
             p_o, p_e = arm.frame_position(q, arm.origin), arm.frame_position(q, arm.ender)
-            for c, x in zip(("base_x", "base_y", "base_angle", "ender_x", "ender_y"), (*p_o, q[2], *p_e)):
-                cols.setdefault(c, []).append(float(x))
-    else:
-        arm0 = ref.Arm(sc["links"])
-        for k, tk in enumerate(t):
+            v_o = arm.frame_velocity(q, v, arm.origin)
+            qdd = free_qdd(sc, arm, tk, tk, q, v)[0]
+            row.update(base_x=p_o[0], base_y=p_o[1], base_angle=q[2], base_rate=v[2], base_vx=v_o[0],
+                       base_vy=v_o[1], ender_x=p_e[0], ender_y=p_e[1])
+            theta_ddot = qdd[3:]
+        else:
             b = prescribed_base(sc, tk)
-            dx, dy = arm0.ender_displacement(theta[k])
-            for c, x in zip(("base_x", "base_y", "base_angle", "ender_dx", "ender_dy"), (*b["position"], b["angle"], dx, dy)):
-                cols.setdefault(c, []).append(float(x))
+            dx, dy = ref.Arm(sc["links"]).ender_displacement(theta[k])
+            arm = ref.Arm(sc["links"], captured_by(sc, tk))
+            theta_ddot = prescribed_qdd(sc, arm, tk, tk, theta[k], theta_dot[k])[0]
+            row.update(base_x=b["position"][0], base_y=b["position"][1], base_angle=b["angle"], base_rate=b["rate"],
+                       base_vx=b["velocity"][0], base_vy=b["velocity"][1], ender_dx=dx, ender_dy=dy)
+        for c, x in row.items():
+            cols.setdefault(c, []).append(float(x))
+        cols.setdefault("theta_ddot", []).append([float(x) for x in theta_ddot])
+        cols.setdefault("tau_drive", []).append(list(drive_torques(sc["joints"], tk, tk, theta[k], theta_dot[k])))
     rec.update(cols)
     return sc, rec
 

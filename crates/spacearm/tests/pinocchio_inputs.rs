@@ -70,6 +70,15 @@ impl Worst {
         }
     }
 
+    /// As [`Worst::add`], relative to the largest |value| of `theirs` (at least 1): for columns
+    /// computed from the state, whose error is the state's amplified by the dynamics.
+    fn add_scaled(&mut self, what: &dyn Fn() -> String, ours: &[f64], theirs: &[f64]) {
+        let scale = theirs.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        let ours: Vec<f64> = ours.iter().map(|x| x / scale).collect();
+        let theirs: Vec<f64> = theirs.iter().map(|x| x / scale).collect();
+        self.add(what, &ours, &theirs);
+    }
+
     fn merge(&mut self, other: Worst) {
         if other.error.is_nan() || other.error > self.error {
             *self = other;
@@ -165,9 +174,11 @@ fn compare_samples(samples: &[Value], build: &dyn Fn(&Value, &str) -> Model) -> 
     worst
 }
 
-/// A trajectory case against the simulation of `model`: θ, θ̇, O's position and θ₀, and the
-/// ender (in the base frame on a prescribed base, in the world on a free one).
-fn compare_trajectory(c: &Value, model: &Model, name: &str) -> Worst {
+/// A trajectory case against the simulation of `model`: the state (θ, θ̇, O's position and θ₀,
+/// and the ender: in the base frame on a prescribed base, in the world on a free one), and the
+/// output rows' inputs and accelerations (θ̈, τ_drive, the ender load, ω, v_O), relative to
+/// each column's scale.
+fn compare_trajectory(c: &Value, model: &Model, name: &str) -> (Worst, Worst) {
     let sim = simulate(model).unwrap();
     let tr = &sim.trajectory;
     let col = |k: &str| tr.column(k).unwrap();
@@ -228,7 +239,31 @@ fn compare_trajectory(c: &Value, model: &Model, name: &str) -> Worst {
         w.add(&|| format!("{name}: ender_dx"), col("ender_dx"), &dx);
         w.add(&|| format!("{name}: ender_dy"), col("ender_dy"), &dy);
     }
-    w
+    // the output rows: inputs and accelerations at each sample
+    let mut rows = Worst::default();
+    let (tau_drive, theta_ddot) = (matf(&c["tau_drive"]), matf(&c["theta_ddot"]));
+    for i in 0..model.n() {
+        let name_i = |k: &str| k.replace("{i}", &(i + 1).to_string());
+        for (key, reference) in [("tau_drive{i}", &tau_drive), ("theta{i}_ddot", &theta_ddot)] {
+            let want: Vec<f64> = reference.iter().map(|r| r[i]).collect();
+            rows.add_scaled(
+                &|| format!("{name}: {}", name_i(key)),
+                col(&name_i(key)),
+                &want,
+            );
+        }
+    }
+    for key in [
+        "load_fx",
+        "load_fy",
+        "load_mz",
+        "base_rate",
+        "base_vx",
+        "base_vy",
+    ] {
+        rows.add_scaled(&|| format!("{name}: {key}"), col(key), &vecf(&c[key]));
+    }
+    (w, rows)
 }
 
 /// The case with every `key = x` line of its scenario scaled to x·(1 + `rel`) (each element of
@@ -348,13 +383,20 @@ fn input_trajectories_match_pinocchio_with_scipy_dop853() {
     let tol = 1e-7;
     for c in cases {
         let name = c["name"].as_str().unwrap();
-        let worst = compare_trajectory(c, &model_of(c, name), name);
+        let (worst, rows) = compare_trajectory(c, &model_of(c, name), name);
         eprintln!("{name}: worst error {:.1e} ({})", worst.error, worst.what);
+        eprintln!("{name}: rows {:.1e} ({})", rows.error, rows.what);
         assert!(
             worst.error < tol,
             "worst error {:e}: {}",
             worst.error,
             worst.what
+        );
+        assert!(
+            rows.error < tol,
+            "worst error {:e}: {}",
+            rows.error,
+            rows.what
         );
     }
 }
@@ -371,7 +413,7 @@ fn trajectories_see_a_mistake_of_one_in_a_million() {
             true,
             1e-6,
         );
-        let worst = compare_trajectory(c, &model_of(&wrong, name), name);
+        let (worst, _) = compare_trajectory(c, &model_of(&wrong, name), name);
         eprintln!("{name}: {:.1e} ({})", worst.error, worst.what);
         assert!(worst.error > 1e-7, "{name}: {:e}", worst.error);
     }
