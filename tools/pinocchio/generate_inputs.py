@@ -96,6 +96,11 @@ def drive_torques(joints, t, inside, theta, theta_dot):
     return np.array([drive_torque(j.get("drive"), t, inside, theta[i], theta_dot[i]) for i, j in enumerate(joints)])
 
 
+def drive_power(sc, t, inside, theta, theta_dot):
+    """θ̇ᵀ τ_drive: the power the drives put into the arm."""
+    return float(theta_dot @ drive_torques(sc["joints"], t, inside, theta, theta_dot))
+
+
 def saturated(joints, t, theta, theta_dot):
     """Per joint: True when its PD drive's torque is clipped."""
     out = []
@@ -515,8 +520,9 @@ def captured_by(sc, t):
 
 
 def simulate(sc):
-    """Integrate piecewise between events; (t, y, saturated flags per sample) at t = k/output_rate.
-    y = (θ, θ̇) for a prescribed base, (q, q̇) in Pinocchio's coordinates for a free one."""
+    """Integrate piecewise between events; (t, y) at t = k/output_rate. y = (θ, θ̇, W) for a
+    prescribed base, (q, q̇, W) in Pinocchio's coordinates for a free one, with
+    W = ∫ θ̇ᵀ τ_drive dt the drives' work integrated alongside."""
     n = len(sc["links"])
     k_max = round(sc["duration"] * sc["output_rate"])
     t_out = np.array([k / sc["output_rate"] for k in range(k_max + 1)])
@@ -528,24 +534,29 @@ def simulate(sc):
     else:
         y = np.concatenate((sc["theta"], sc["theta_dot"]))
     dof = len(y) // 2
+    y = np.append(y, 0.0)
     ts, ys = [], []
     segs = segments(sc)
     for idx, (ta, tb) in enumerate(segs):
         for cap in [c for c in sc["captures"] if abs(c["time"] - ta) < EPS and "velocity" in c]:
             assert not sc["free"], "plastic captures on a free base: generate_free_base.py"
             before = [c for c in sc["captures"] if c["time"] < ta - EPS]
-            y[n:] = plastic_capture_prescribed(sc, ta, y[:n], y[n:], before, captured_by(sc, ta), cap)
+            y[n : 2 * n] = plastic_capture_prescribed(sc, ta, y[:n], y[n : 2 * n], before, captured_by(sc, ta), cap)
         inside = 0.5 * (ta + tb)
         if sc["free"]:
             arm = free.FreeArm(sc["links"], sc["base"], captured_by(sc, ta))
 
             def rhs(t, yy, arm=arm, inside=inside):
-                return np.concatenate((yy[dof:], free_qdd(sc, arm, t, inside, yy[:dof], yy[dof:])[0]))
+                q, v = yy[:dof], yy[dof : 2 * dof]
+                power = drive_power(sc, t, inside, q[3:], v[3:])
+                return np.concatenate((v, free_qdd(sc, arm, t, inside, q, v)[0], [power]))
         else:
             arm = ref.Arm(sc["links"], captured_by(sc, ta))
 
             def rhs(t, yy, arm=arm, inside=inside):
-                return np.concatenate((yy[n:], prescribed_qdd(sc, arm, t, inside, yy[:n], yy[n:])[0]))
+                th, thd = yy[:n], yy[n : 2 * n]
+                power = drive_power(sc, t, inside, th, thd)
+                return np.concatenate((thd, prescribed_qdd(sc, arm, t, inside, th, thd)[0], [power]))
 
         last = idx == len(segs) - 1
         mask = (t_out >= ta - EPS) & ((t_out < tb - EPS) | (last & (t_out <= tb + EPS)))
@@ -570,9 +581,10 @@ def trajectory_record(sc_dict):
     rec = {"name": sc["name"], "scenario_toml": text, "tables": sc_dict["tables"], "t": list(t)}
     off = 3 if sc["free"] else 0
     dof = n + off
-    theta, theta_dot = y[:, off:dof], y[:, dof + off:]
+    theta, theta_dot = y[:, off:dof], y[:, dof + off : 2 * dof]
     rec["theta"] = theta.tolist()
     rec["theta_dot"] = theta_dot.tolist()
+    rec["work_drive"] = list(y[:, -1])
     sat = np.array([saturated(sc["joints"], tk, theta[k], theta_dot[k]) for k, tk in enumerate(t)])
     rec["saturated_fraction"] = list(np.mean(sat, axis=0))
     # the output row at each sample: one instant, every source on or off by t itself (a
@@ -583,7 +595,7 @@ def trajectory_record(sc_dict):
         row = {"load_fx": f[0], "load_fy": f[1], "load_mz": mz}
         if sc["free"]:
             arm = free.FreeArm(sc["links"], sc["base"], captured_by(sc, tk))
-            q, v = y[k, :dof], y[k, dof:]
+            q, v = y[k, :dof], y[k, dof : 2 * dof]
             p_o, p_e = arm.frame_position(q, arm.origin), arm.frame_position(q, arm.ender)
             v_o = arm.frame_velocity(q, v, arm.origin)
             qdd = free_qdd(sc, arm, tk, tk, q, v)[0]
@@ -720,6 +732,24 @@ def scenarios():
                 "tables": {"force.csv": csv_text("a measured ender load", ["t", "fx", "fy", "mz"], {
                     "t": [0.6, 0.9, 1.4, 1.7], "fx": [0.0, 30.0, -20.0, 0.0], "fy": [10.0, -10.0, 15.0, 5.0],
                     "mz": [0.0, 1.0, 0.0, -1.0]})}})
+    # 10. free base, N = 3: quintics (one clipped) and a torque table under attitude control, a
+    #     half-sine thruster, a load table and a capture with the ender
+    out.append({**common, "name": "free-three-link-drives", "duration": 1.5, "links": THREE_LINKS, "saturates": [1],
+                "initial": {"angles": [0.2, -0.3, 0.4], "rates": [0.5, -1.0, 1.5]},
+                "base": {"free": True, "mass": 35.0, "inertia": 1.2, "mount": [0.25, 0.05], "velocity": [0.1, -0.05],
+                         "rate": -0.2, "attitude": {"kp": 25.0, "kd": 3.0, "target": -0.1},
+                         "load": [{"start": 0.3, "duration": 0.5, "force": [8.0, 6.0], "moment": -0.5, "shape": "half-sine"}]},
+                "joints": [
+                    {**three_joints()[0], "drive": {"model": "pd", "kp": 300.0, "kd": 15.0,
+                                                    "profile": {"from": 0.2, "to": 0.9, "start": 0.1, "duration": 0.8}}},
+                    {**three_joints()[1], "stiffness": 0.0, "drive": {"model": "pd", "kp": 150.0, "kd": 10.0, "max_torque": 6.0,
+                                                    "profile": {"from": -0.3, "to": 0.5, "start": 0.2, "duration": 0.6}}},
+                    {**three_joints()[2], "drive": {"model": "table", "times": [0.0, 0.35, 0.9, 1.2], "torques": [0.5, -1.5, 1.0, 0.0]}}],
+                "load": [{"file": "force.csv"}],
+                "tables": {"force.csv": csv_text("a measured ender load", ["t", "fx", "fy", "mz"], {
+                    "t": [0.15, 0.45, 0.6, 1.0], "fx": [0.0, -12.0, 20.0, 0.0], "fy": [5.0, 25.0, -10.0, 0.0],
+                    "mz": [0.0, -0.4, 0.6, 0.0]})},
+                "capture": [{"time": 0.7, "mass": 0.8, "inertia": 0.01, "offset": 0.05}]})
     return out
 
 

@@ -176,8 +176,8 @@ fn compare_samples(samples: &[Value], build: &dyn Fn(&Value, &str) -> Model) -> 
 
 /// A trajectory case against the simulation of `model`: the state (θ, θ̇, O's position and θ₀,
 /// and the ender: in the base frame on a prescribed base, in the world on a free one), and the
-/// output rows' inputs and accelerations (θ̈, τ_drive, the ender load, ω, v_O), relative to
-/// each column's scale.
+/// output rows' inputs and accelerations (θ̈, τ_drive, the ender load, ω, v_O) and the drives'
+/// work, relative to each column's scale.
 fn compare_trajectory(c: &Value, model: &Model, name: &str) -> (Worst, Worst) {
     let sim = simulate(model).unwrap();
     let tr = &sim.trajectory;
@@ -260,6 +260,7 @@ fn compare_trajectory(c: &Value, model: &Model, name: &str) -> (Worst, Worst) {
         "base_rate",
         "base_vx",
         "base_vy",
+        "work_drive",
     ] {
         rows.add_scaled(&|| format!("{name}: {key}"), col(key), &vecf(&c[key]));
     }
@@ -377,7 +378,7 @@ fn single_instants_see_a_mistake_of_one_in_a_million() {
 fn input_trajectories_match_pinocchio_with_scipy_dop853() {
     let data = load("pinocchio_input_trajectories.json");
     let cases = data["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 9);
+    assert_eq!(cases.len(), 10);
     // Both integrate at rtol 1e-12; 1e-7 (m, rad, and relative to max(1, |θ̇|) for rates) is the
     // issue's bound, far above either integration error.
     let tol = 1e-7;
