@@ -419,3 +419,26 @@ fn trajectories_see_a_mistake_of_one_in_a_million() {
         assert!(worst.error > 1e-7, "{name}: {:e}", worst.error);
     }
 }
+
+/// The cases' scenarios and table files written to a folder and read by `spacearm::load` (the
+/// tables found beside the scenario, as the CLI reads them) give the models tested above.
+#[test]
+fn the_reference_scenarios_read_from_files_give_the_same_models() {
+    let data = load("pinocchio_input_trajectories.json");
+    let dir =
+        std::env::temp_dir().join(format!("spacearm-pinocchio-inputs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for c in data["cases"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        let case_dir = dir.join(name);
+        std::fs::create_dir_all(&case_dir).unwrap();
+        for (file, text) in c["tables"].as_object().unwrap() {
+            std::fs::write(case_dir.join(file), text.as_str().unwrap()).unwrap();
+        }
+        let path = case_dir.join(format!("{name}.toml"));
+        std::fs::write(&path, c["scenario_toml"].as_str().unwrap()).unwrap();
+        let from_files = spacearm::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(from_files, model_of(c, name), "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
