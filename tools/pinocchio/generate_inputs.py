@@ -238,10 +238,6 @@ def load_scenario(text, tables):
     return out
 
 
-def tables_of(sc):
-    return {k: v for k, v in sc.get("tables", {}).items()}
-
-
 # --------------------------------------------------------------------------
 # Dynamics with the inputs, at one instant
 # --------------------------------------------------------------------------
