@@ -33,33 +33,30 @@ impl Digits {
             Some(i) => (&s[..i], parse_exponent(&s[i + 1..])),
             None => (s, 0),
         };
+        // zmij writes `d.ddd` (`e±x` after it), `ddd.ddd` or `0.000ddd`: copy the digits
+        // around the point, leading zeros only move it
+        let (int, frac) = match mantissa.iter().position(|&c| c == b'.') {
+            Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
+            None => (mantissa, &mantissa[mantissa.len()..]),
+        };
         let mut d = Digits {
             negative,
             digits: [0; 24],
             len: 0,
             point: 0,
         };
-        let mut before_point = 0;
-        let mut seen_point = false;
-        for &c in mantissa {
-            if c == b'.' {
-                seen_point = true;
-                continue;
-            }
-            // leading zeros only move the point
-            if d.len == 0 && c == b'0' {
-                if seen_point {
-                    d.point -= 1;
-                }
-                continue;
-            }
-            if !seen_point {
-                before_point += 1;
-            }
-            d.digits[d.len] = c;
-            d.len += 1;
+        if int == b"0" {
+            let lead = frac.iter().take_while(|&&c| c == b'0').count();
+            let rest = &frac[lead..];
+            d.digits[..rest.len()].copy_from_slice(rest);
+            d.len = rest.len();
+            d.point = exp - lead as i32;
+        } else {
+            d.digits[..int.len()].copy_from_slice(int);
+            d.digits[int.len()..int.len() + frac.len()].copy_from_slice(frac);
+            d.len = int.len() + frac.len();
+            d.point = int.len() as i32 + exp;
         }
-        d.point += before_point + exp;
         while d.len > 1 && d.digits[d.len - 1] == b'0' {
             d.len -= 1;
         }
@@ -73,24 +70,16 @@ impl Digits {
     /// value with at most 18 significant decimal digits, so large or short-mantissa values only.
     fn is_tie(&self, x: f64) -> bool {
         // |x| = m·2^e with m odd
-        let bits = x.to_bits() & !(1u64 << 63);
-        let (exp_bits, frac) = ((bits >> 52) as i32, bits & ((1u64 << 52) - 1));
-        let (mut m, mut e) = if exp_bits == 0 {
-            (frac, -1074)
-        } else {
-            (frac | (1u64 << 52), exp_bits - 1075)
-        };
-        let tz = m.trailing_zeros();
-        m >>= tz;
-        e += tz as i32;
-        let digits = self.digits[..self.len]
-            .iter()
-            .fold(0u128, |v, &c| v * 10 + u128::from(c - b'0'));
+        let (m, e) = odd_form(x);
         let q = self.point - self.len as i32 - 1;
-        // (10·D + 5)·10^q = (10·D + 5)·5^q·2^q: an odd number times 2^q, so e = q
+        // (10·D + 5)·10^q = (10·D + 5)·5^q·2^q: an odd number times 2^q, so e = q (the common
+        // way out, before any arithmetic on the digits)
         if e != q {
             return false;
         }
+        let digits = self.digits[..self.len]
+            .iter()
+            .fold(0u128, |v, &c| v * 10 + u128::from(c - b'0'));
         let half = digits * 10 + 5;
         let power = |k: u32| 5u128.checked_pow(k);
         if q >= 0 {
@@ -117,46 +106,84 @@ fn parse_exponent(s: &[u8]) -> i32 {
         .fold(0i32, |e, &c| e * 10 + i32::from(c - b'0'))
 }
 
+/// The binary exponent e of |x| = m·2^e with m odd (x finite, ≠ 0), and m.
+fn odd_form(x: f64) -> (u64, i32) {
+    let bits = x.to_bits() & !(1u64 << 63);
+    let (exp_bits, frac) = ((bits >> 52) as i32, bits & ((1u64 << 52) - 1));
+    let (m, e) = if exp_bits == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), exp_bits - 1075)
+    };
+    let tz = m.trailing_zeros();
+    (m >> tz, e + tz as i32)
+}
+
+/// No tie is possible ([`Digits::is_tie`]): it needs m·5^(−q) = 10·D + 5 < 10^18 with e = q,
+/// so e ≥ −25 (5^26 > 10^18). Most values of a simulation have 53 significant bits and
+/// e < −25 (|x| < 2^27).
+fn cannot_tie(x: f64) -> bool {
+    odd_form(x).1 < -25
+}
+
+/// zmij's text of x when it is already Rust's positional `{x}`: zmij writes decimal exponents
+/// −5..=15 positionally, as Rust does, but integers with a `.0` Rust leaves out.
+fn positional(buf: &mut zmij::Buffer, x: f64) -> Option<&[u8]> {
+    let s = buf.format_finite(x).as_bytes();
+    if s.contains(&b'e') {
+        return None;
+    }
+    Some(s.strip_suffix(b".0").unwrap_or(s))
+}
+
 /// Write `x` as `write!(w, "{x}")` does (positional, shortest round-trip digits).
 pub fn write_display(w: &mut impl Write, x: f64) -> std::io::Result<()> {
     if !x.is_finite() || x == 0.0 {
         return special(w, x);
     }
+    if cannot_tie(x) {
+        let mut buf = zmij::Buffer::new();
+        if let Some(s) = positional(&mut buf, x) {
+            return w.write_all(s);
+        }
+    }
     let d = Digits::of(x);
     if d.is_tie(x) {
         return write!(w, "{x}");
     }
-    let mut out = [0u8; 352];
-    let mut n = 0;
-    let mut put = |c: u8| {
-        out[n] = c;
-        n += 1;
+    // sign, digits and point in a small buffer; long runs of zeros from a static one
+    const ZEROS: [u8; 32] = [b'0'; 32];
+    let zeros = |w: &mut dyn Write, mut n: usize| -> std::io::Result<()> {
+        while n > 0 {
+            let k = n.min(ZEROS.len());
+            w.write_all(&ZEROS[..k])?;
+            n -= k;
+        }
+        Ok(())
     };
-    if d.negative {
-        put(b'-');
-    }
+    let sign: &[u8] = if d.negative { b"-" } else { b"" };
     let digits = &d.digits[..d.len];
     if d.point <= 0 {
         // 0.000ddd
-        put(b'0');
-        put(b'.');
-        for _ in 0..-d.point {
-            put(b'0');
-        }
-        digits.iter().for_each(|&c| put(c));
+        w.write_all(sign)?;
+        w.write_all(b"0.")?;
+        zeros(w, d.point.unsigned_abs() as usize)?;
+        w.write_all(digits)
     } else if d.point as usize >= d.len {
         // ddd000, no point
-        digits.iter().for_each(|&c| put(c));
-        for _ in d.len..d.point as usize {
-            put(b'0');
-        }
+        w.write_all(sign)?;
+        w.write_all(digits)?;
+        zeros(w, d.point as usize - d.len)
     } else {
+        let mut out = [0u8; 32];
         let (int, frac) = digits.split_at(d.point as usize);
-        int.iter().for_each(|&c| put(c));
-        put(b'.');
-        frac.iter().for_each(|&c| put(c));
+        let n = sign.len() + int.len();
+        out[..sign.len()].copy_from_slice(sign);
+        out[sign.len()..n].copy_from_slice(int);
+        out[n] = b'.';
+        out[n + 1..n + 1 + frac.len()].copy_from_slice(frac);
+        w.write_all(&out[..n + 1 + frac.len()])
     }
-    w.write_all(&out[..n])
 }
 
 /// Write `x` as `write!(w, "{x:e}")` does (d.ddde±x, shortest round-trip digits).
@@ -170,6 +197,16 @@ pub fn write_exponential(w: &mut impl Write, x: f64) -> std::io::Result<()> {
         } else {
             b"0e0"
         });
+    }
+    if cannot_tie(x) {
+        // zmij's scientific form is Rust's but for the `+` of a positive exponent
+        let mut buf = zmij::Buffer::new();
+        let s = buf.format_finite(x).as_bytes();
+        if let Some(i) = s.iter().position(|&c| c == b'e') {
+            w.write_all(&s[..=i])?;
+            let rest = &s[i + 1..];
+            return w.write_all(rest.strip_prefix(b"+").unwrap_or(rest));
+        }
     }
     let d = Digits::of(x);
     if d.is_tie(x) {

@@ -88,7 +88,12 @@ pub(crate) fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError>
                 draw_on(&root, figure, Surface::Raster).map_err(failed)?;
                 root.present().map_err(|e| failed(e.into()))?;
             }
-            write_png(path, size, &rgb).map_err(|e| failed(DrawFailure(e.to_string())))?;
+            // plotters encodes the buffer as PNG and writes the file in `present`
+            let mut file = BitMapBackend::new(path, size);
+            file.blit_bitmap((0, 0), size, &rgb)
+                .map_err(|e| failed(DrawFailure(e.to_string())))?;
+            file.present()
+                .map_err(|e| failed(DrawFailure(e.to_string())))?;
         }
         Format::Svg => {
             let mut svg = String::new();
@@ -107,23 +112,6 @@ pub(crate) fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError>
         }
     }
     Ok(())
-}
-
-/// Encode an RGB buffer as PNG at `path`: the Sub filter on every row, deflate at `png`'s
-/// default level. Plotters' own encoder (through `image`) tries all five filters on every row
-/// and scores them, which cost more than the deflate and about a tenth of `spacearm paper`; on
-/// figures of lines and flat colour the one filter gives files about a quarter smaller.
-fn write_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) -> Result<(), png::EncodingError> {
-    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let mut encoder = png::Encoder::new(file, w, h);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Default);
-    encoder.set_filter(png::FilterType::Sub);
-    encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
-    let mut writer = encoder.write_header()?;
-    writer.write_image_data(rgb)?;
-    writer.finish()
 }
 
 fn draw_on<DB: DrawingBackend>(
