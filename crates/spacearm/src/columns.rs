@@ -31,11 +31,15 @@ pub enum Group {
     Energy,
     /// The system's momentum.
     Momentum,
+    /// The motors of two-mass joints (`[joint.motor]`): θ_m, θ̇_m and their friction.
+    Motors,
+    /// The bristle deflections of LuGre friction.
+    Bristles,
 }
 
 impl Group {
     /// Every group, in the order of the table.
-    pub const ALL: [Group; 8] = [
+    pub const ALL: [Group; 10] = [
         Group::Time,
         Group::Joints,
         Group::Ender,
@@ -44,6 +48,8 @@ impl Group {
         Group::Torques,
         Group::Energy,
         Group::Momentum,
+        Group::Motors,
+        Group::Bristles,
     ];
 
     /// The group's name.
@@ -57,6 +63,8 @@ impl Group {
             Group::Torques => "torques",
             Group::Energy => "energy",
             Group::Momentum => "momentum",
+            Group::Motors => "motors",
+            Group::Bristles => "bristles",
         }
     }
 
@@ -337,7 +345,7 @@ pub const COLUMNS: &[Column] = &[
         "N·m",
         G::Torques,
         S::Forward,
-        "spring torque −kᵢ(θᵢ − θ_rest,i); the six sources sum to M θ̈",
+        "spring torque −kᵢ(θᵢ − θ_rest,i) (with a motor −kᵢ(θᵢ − θ_m,i)); the six sources sum to M θ̈",
         |s, i| s.data.tau_spring[i],
     ),
     column(
@@ -345,7 +353,7 @@ pub const COLUMNS: &[Column] = &[
         "N·m",
         G::Torques,
         S::Forward,
-        "friction torque −f(θ̇ᵢ)",
+        "friction torque −f(θ̇ᵢ) (LuGre: −(σ₀z + σ₁ż + σ₂θ̇))",
         |s, i| s.data.tau_friction[i],
     ),
     column(
@@ -377,15 +385,15 @@ pub const COLUMNS: &[Column] = &[
         "N·m",
         G::Torques,
         S::Forward,
-        "torque of the joint's drive (`[joint.drive]`; 0 without one)",
-        |s, i| s.data.tau_drive[i],
+        "torque of the joint's drive (`[joint.drive]`; 0 without one); with a motor it acts on the motor, not the link",
+        |s, i| s.data.tau_drive[i] + s.data.motor_drive[i],
     ),
     column(
         "kinetic_energy",
         "J",
         G::Energy,
         S::Energy,
-        "T_rel = ½ θ̇ᵀMθ̇ (relative to the base); a free base: the whole system's in the inertial frame, ½ q̇ᵀMq̇",
+        "T_rel = ½ θ̇ᵀMθ̇ (relative to the base); a free base: the whole system's in the inertial frame, ½ q̇ᵀMq̇; with motors plus ½ Σ J_m,i θ̇_m,i²",
         |s, _| s.energy.kinetic,
     ),
     column(
@@ -393,7 +401,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "V = ½ Σ kᵢ(θᵢ − θ_rest,i)²",
+        "V = ½ Σ kᵢ(θᵢ − θ_m,i)² (θ_m = θ_rest at a joint without a motor)",
         |s, _| s.energy.spring,
     ),
     column(
@@ -417,7 +425,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "∫ θ̇ᵀτ_drive dt since t = 0",
+        "∫ θ̇ᵀτ_drive dt since t = 0 (a drive on a motor: ∫ θ̇_m,i τ_drive,i dt)",
         |s, _| s.energy.work_drive,
     ),
     column(
@@ -425,7 +433,7 @@ pub const COLUMNS: &[Column] = &[
         "J",
         G::Energy,
         S::Energy,
-        "−∫ θ̇ᵀτ_friction dt ≥ 0 since t = 0",
+        "−∫ θ̇ᵀτ_friction dt since t = 0, and the motors' −∫ θ̇_mᵀτ_motor_friction dt: ≥ 0 (LuGre's bristles may hand back up to their stored σ₀z²/2)",
         |s, _| s.energy.friction_dissipation,
     ),
     column(
@@ -467,6 +475,46 @@ pub const COLUMNS: &[Column] = &[
         S::Momentum,
         "angular momentum of the system about the world origin (a prescribed base: of the arm)",
         |s, _| s.momentum.angular,
+    ),
+    column(
+        "theta_m{i}",
+        "rad",
+        G::Motors,
+        S::State,
+        "motor angle θ_m,i of a two-mass joint (`[joint.motor]`; without one the spring's locked end θ_rest,i)",
+        |s, i| s.data.motor_q[i],
+    ),
+    column(
+        "theta_m{i}_dot",
+        "rad/s",
+        G::Motors,
+        S::State,
+        "motor rate θ̇_m,i (0 without a motor)",
+        |s, i| s.data.motor_v[i],
+    ),
+    column(
+        "tau_motor_friction{i}",
+        "N·m",
+        G::Motors,
+        S::Forward,
+        "friction torque on the motor, −f_m(θ̇_m,i) (0 without a motor)",
+        |s, i| s.data.tau_motor_friction[i],
+    ),
+    column(
+        "bristle{i}",
+        "rad",
+        G::Bristles,
+        S::State,
+        "bristle deflection z of the joint's LuGre friction (0 with another law)",
+        |s, i| s.data.bristle[i],
+    ),
+    column(
+        "motor_bristle{i}",
+        "rad",
+        G::Bristles,
+        S::State,
+        "bristle deflection z_m of the motor's LuGre friction (0 with another law or without a motor)",
+        |s, i| s.data.motor_bristle[i],
     ),
 ];
 
@@ -601,6 +649,21 @@ impl Selection {
     /// Every column.
     pub fn all(n: usize) -> Selection {
         Selection::new(n, |_| true)
+    }
+
+    /// The columns of `model`'s full output ([`crate::Output::Full`]): every column but the
+    /// groups that do not apply to it — `motors` without a `[joint.motor]`, `bristles` without
+    /// LuGre friction.
+    pub fn full(model: &crate::Model) -> Selection {
+        let motors = model.joints.iter().any(|j| j.motor.is_some());
+        let bristles = model.joints.iter().any(|j| {
+            j.friction.has_state() || j.motor.as_ref().is_some_and(|m| m.friction.has_state())
+        });
+        Selection::new(model.n(), |c| match c.group {
+            Group::Motors => motors,
+            Group::Bristles => bristles,
+            _ => true,
+        })
     }
 
     /// The columns named in `names` (table names, `theta{i}` for a per-joint column).
@@ -758,7 +821,8 @@ mod tests {
         assert_eq!(
             groups,
             [
-                "joints", "ender", "base", "loads", "torques", "energy", "momentum"
+                "joints", "ender", "base", "loads", "torques", "energy", "momentum", "motors",
+                "bristles"
             ]
         );
         assert_eq!(Selection::parse(2, &groups).unwrap(), Selection::all(2));
@@ -782,7 +846,7 @@ mod tests {
             assert_eq!((e.index, e.name.as_str()), (index, bad));
             assert!(
                 e.expected
-                    .contains("joints, ender, base, loads, torques, energy")
+                    .contains("joints, ender, base, loads, torques, energy, momentum, motors, bristles")
                     && e.expected.contains("theta1…theta2"),
                 "{}",
                 e.expected

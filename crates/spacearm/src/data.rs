@@ -8,6 +8,7 @@
 //! components. Matrices are row-major.
 
 use crate::base::BaseState;
+use crate::joint_states::JointState;
 use crate::model::{Link, Model};
 
 /// Workspace of the forward dynamics: inputs, then the stages' results in the order they are
@@ -114,9 +115,38 @@ pub struct Data {
     pub tau_friction: Vec<f64>,
     /// τ_load = J_Eᵀ F + M_z·1; written by `dynamics::load_torque`.
     pub tau_load: Vec<f64>,
-    /// τ_drive: the joint drives' torques ([`crate::drive`]; 0 at a joint without one), at `t`
-    /// with on/off by `piece_time`; written by `dynamics::joint_torques`.
+    /// τ_drive: the joint drives' torques on the links ([`crate::drive`]; 0 at a joint without
+    /// one, and at a joint with a motor, where the drive acts on the motor: `motor_drive`), at
+    /// `t` with on/off by `piece_time`; written by `dynamics::joint_torques`.
     pub tau_drive: Vec<f64>,
+
+    // ---- the joints' own states (`crate::joint_states`): set by the caller from the state,
+    // their derivatives written by `dynamics::joint_torques` ----
+    /// The joint states in the order of the integrated state ([`crate::joint_states::layout`]);
+    /// set by [`Data::new`].
+    pub joint_states: Vec<JointState>,
+    /// θ_m (N, rad): motor angles; at a joint without a motor its `rest_angle` (the spring's
+    /// locked end), set by [`Data::new`] and never changed.
+    pub motor_q: Vec<f64>,
+    /// θ̇_m (N, rad/s): motor rates (0 without a motor).
+    pub motor_v: Vec<f64>,
+    /// θ̈_m (N, rad/s²) = (τ_drive − k(θ_m − θ) + τ_motor_friction)/J_m (0 without a motor);
+    /// written by `dynamics::joint_torques`.
+    pub motor_a: Vec<f64>,
+    /// The drive torque acting on each motor (N, N·m; 0 without a motor or drive); written by
+    /// `dynamics::joint_torques`.
+    pub motor_drive: Vec<f64>,
+    /// −f_m(θ̇_m) (N, N·m): the motors' friction (0 without a motor); written by
+    /// `dynamics::joint_torques`.
+    pub tau_motor_friction: Vec<f64>,
+    /// z (N, rad): link-side LuGre bristle deflections (0 at a joint with another law).
+    pub bristle: Vec<f64>,
+    /// ż (N, rad/s); written by `dynamics::joint_torques`.
+    pub bristle_dot: Vec<f64>,
+    /// z_m (N, rad): the motors' LuGre bristle deflections.
+    pub motor_bristle: Vec<f64>,
+    /// ż_m (N, rad/s); written by `dynamics::joint_torques`.
+    pub motor_bristle_dot: Vec<f64>,
 
     // ---- stage 6, acceleration: written by `dynamics::acceleration` ----
     /// τ_total (N, N·m): the sum of all sources.
@@ -206,11 +236,47 @@ impl Data {
         out[BASE_DOF..BASE_DOF + self.n].copy_from_slice(&self.v);
     }
 
-    /// A workspace for `model` at t = 0 in its initial state (θ(0), θ̇(0); for a free base also
-    /// O at the origin, θ₀ = 0, v_O and ω at their initial values), with the links as given (no
-    /// target captured yet) and no load.
+    /// A workspace for `model` at t = 0 in its initial state (θ(0), θ̇(0) and the joints' own
+    /// states; for a free base also O at the origin, θ₀ = 0, v_O and ω at their initial
+    /// values), with the links as given (no target captured yet) and no load.
     pub fn new(model: &Model) -> Data {
         let n = model.n();
+        let mut d = Data::without_joint_states(model, n);
+        let initial = crate::joint_states::initial(model);
+        d.set_joint_states(&initial);
+        d
+    }
+
+    /// Set the joint states (motor angles and rates, bristles) from their values `s`, in the
+    /// order of `joint_states`.
+    #[inline]
+    pub fn set_joint_states(&mut self, s: &[f64]) {
+        for (state, &x) in self.joint_states.iter().zip(s) {
+            match *state {
+                JointState::MotorAngle(i) => self.motor_q[i] = x,
+                JointState::MotorRate(i) => self.motor_v[i] = x,
+                JointState::Bristle(i) => self.bristle[i] = x,
+                JointState::MotorBristle(i) => self.motor_bristle[i] = x,
+            }
+        }
+    }
+
+    /// Write the joint states' derivatives into `out`, in the order of `joint_states` (after
+    /// `dynamics::joint_torques`).
+    #[inline]
+    pub fn joint_state_rates(&self, out: &mut [f64]) {
+        for (state, x) in self.joint_states.iter().zip(out) {
+            *x = match *state {
+                JointState::MotorAngle(i) => self.motor_v[i],
+                JointState::MotorRate(i) => self.motor_a[i],
+                JointState::Bristle(i) => self.bristle_dot[i],
+                JointState::MotorBristle(i) => self.motor_bristle_dot[i],
+            };
+        }
+    }
+
+    /// The workspace with every joint state at its neutral value (motors at rest angle).
+    fn without_joint_states(model: &Model, n: usize) -> Data {
         Data {
             n,
             t: 0.0,
@@ -245,6 +311,16 @@ impl Data {
             tau_friction: vec![0.0; n],
             tau_load: vec![0.0; n],
             tau_drive: vec![0.0; n],
+            joint_states: crate::joint_states::layout(model),
+            motor_q: model.joints.iter().map(|j| j.rest_angle).collect(),
+            motor_v: vec![0.0; n],
+            motor_a: vec![0.0; n],
+            motor_drive: vec![0.0; n],
+            tau_motor_friction: vec![0.0; n],
+            bristle: vec![0.0; n],
+            bristle_dot: vec![0.0; n],
+            motor_bristle: vec![0.0; n],
+            motor_bristle_dot: vec![0.0; n],
             tau_total: vec![0.0; n],
             mass_chol: vec![0.0; n * n],
             a: vec![0.0; n],

@@ -55,7 +55,8 @@ impl Friction {
             Friction::None => 0.0,
             Friction::StribeckTanh { viscous, .. }
             | Friction::ViscousCoulomb { viscous, .. }
-            | Friction::Stribeck { viscous, .. } => viscous,
+            | Friction::Stribeck { viscous, .. }
+            | Friction::Lugre { viscous, .. } => viscous,
         }
     }
 
@@ -74,6 +75,9 @@ impl Friction {
                 smoothing,
                 ..
             } => smoothing.min(stribeck_velocity),
+            Friction::Lugre {
+                stribeck_velocity, ..
+            } => stribeck_velocity,
         }
     }
 

@@ -2,15 +2,18 @@
 //! columns report.
 //!
 //! ```text
-//! T_rel = ½ θ̇ᵀ M(θ) θ̇                 (kinetic energy relative to the base frame)
-//! V     = ½ Σ kᵢ (θᵢ − θ_rest,i)²       (spring energy)
+//! T_rel = ½ θ̇ᵀ M(θ) θ̇ + ½ Σ J_m,i θ̇_m,i²   (kinetic energy relative to the base frame)
+//! V     = ½ Σ kᵢ (θᵢ − θ_m,i)²               (spring energy; θ_m = θ_rest without a motor)
 //! (T_rel + V)(t) − (T_rel + V)(0) = W_load + W_base + W_drive − D_friction + ΔT_capture
 //! ```
 //!
 //! with the works W_load = ∫ θ̇ᵀτ_load dt, W_base = ∫ θ̇ᵀτ_base dt, W_drive = ∫ θ̇ᵀτ_drive dt
 //! (the joint drives, an external input like the ender load) and the dissipation
 //! D_friction = −∫ θ̇ᵀτ_friction dt ≥ 0 integrated alongside the motion, and ΔT_capture the sum of
-//! the jumps of T_rel at captures. The power balance behind it, d/dt(T_rel + V) =
+//! the jumps of T_rel at captures. With motors, W_drive and D_friction also hold the motors'
+//! θ̇_mᵀτ_drive and θ̇_mᵀf_m(θ̇_m); LuGre's friction is a generalized force like the others, so
+//! its dissipation is ∫ θ̇ f dt (the bristles store no energy of the balance: σ₀ z is part of
+//! f). The power balance behind it, d/dt(T_rel + V) =
 //! θ̇ᵀ(τ_load + τ_base + τ_drive + τ_friction), holds because θ̇ᵀ(½Ṁθ̇ + τ_coriolis) = 0 (a test checks
 //! both at random states).
 //!
@@ -36,25 +39,37 @@ pub fn kinetic_energy(d: &Data) -> f64 {
     0.5 * t
 }
 
-/// V = ½ Σ kᵢ (θᵢ − θ_rest,i)² (J), from `d.q`.
+/// V = ½ Σ kᵢ (θᵢ − θ_m,i)² (J), from `d.q` and `d.motor_q` (θ_m = θ_rest at a joint without
+/// a motor).
 pub fn spring_energy(model: &Model, d: &Data) -> f64 {
     model
         .joints
         .iter()
-        .zip(&d.q)
-        .map(|(j, &x)| spring::spring_energy(j.stiffness, j.rest_angle, x))
+        .zip(d.q.iter().zip(&d.motor_q))
+        .map(|(j, (&x, &xm))| spring::spring_energy(j.stiffness, xm, x))
+        .sum()
+}
+
+/// ½ Σ J_m,i θ̇_m,i² (J): the kinetic energy of the motors (0 without motors).
+pub fn motor_kinetic_energy(model: &Model, d: &Data) -> f64 {
+    model
+        .joints
+        .iter()
+        .zip(&d.motor_v)
+        .filter_map(|(j, &vm)| j.motor.as_ref().map(|m| 0.5 * m.inertia * vm * vm))
         .sum()
 }
 
 /// The kinetic energy of the balance (J): T_rel for a prescribed base, the whole system's in the
-/// inertial frame, ½ q̇ᵀ M q̇, for a free one ([`crate::dynamics::free_base::kinetic_energy`]), from a
-/// [`crate::forward`] evaluation.
+/// inertial frame, ½ q̇ᵀ M q̇, for a free one ([`crate::dynamics::free_base::kinetic_energy`]),
+/// plus the motors' ½ Σ J_m θ̇_m², from a [`crate::forward`] evaluation.
 pub fn kinetic_energy_of(model: &Model, d: &Data) -> f64 {
-    if model.free_base.is_some() {
+    let links = if model.free_base.is_some() {
         crate::dynamics::free_base::kinetic_energy(d)
     } else {
         kinetic_energy(d)
-    }
+    };
+    links + motor_kinetic_energy(model, d)
 }
 
 /// T + V (J), from a [`crate::forward`] evaluation (T as [`kinetic_energy_of`]).

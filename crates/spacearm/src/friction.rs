@@ -3,6 +3,10 @@
 //! Every law is an odd, smooth function `f(v)` of the joint rate `v` (rad/s) giving the friction
 //! torque magnitude (N·m); the generalized friction force on the joint is `τ_friction = −f(v)`.
 //! All laws satisfy `f(v)·v ≥ 0` (friction only dissipates; a property test checks it).
+//!
+//! One law has a state of its own: LuGre ([`Friction::Lugre`]), whose bristle deflection z is
+//! integrated with the motion ([`Friction::lugre`] gives its torque and ż); its `f(v)` is the
+//! steady-state (sliding) curve.
 
 /// A joint friction law with its coefficients. Coefficients are validated by
 /// [`crate::Model::validate`] (each ≥ 0, those marked in [`FrictionLaw::coefficients`] > 0).
@@ -61,6 +65,34 @@ pub enum Friction {
         stribeck_velocity: f64,
         smoothing: f64,
     },
+    /// The LuGre model (Canudas de Wit, Olsson, Åström & Lischinsky, IEEE TAC 1995), with a
+    /// bristle deflection z (rad) as a state of its own:
+    ///
+    /// ```text
+    /// ż = v − σ₀ |v| z / g(v),   g(v) = F_c + (F_s − F_c) e^{−(v/v_s)²}
+    /// f = σ₀ z + σ₁ ż + σ₂ v
+    /// ```
+    ///
+    /// | symbol | field               | unit      |
+    /// |--------|---------------------|-----------|
+    /// | σ₀     | `sigma0`            | N·m/rad   |
+    /// | σ₁     | `sigma1`            | N·m·s/rad |
+    /// | σ₂     | `viscous`           | N·m·s/rad |
+    /// | F_c    | `coulomb`           | N·m       |
+    /// | F_s    | `static_friction`   | N·m       |
+    /// | v_s    | `stribeck_velocity` | rad/s     |
+    ///
+    /// Below F_s a joint sticks: the bristles deflect by about τ/σ₀ (pre-sliding) and return
+    /// when the torque is removed; at F_s it breaks away. [`Friction::torque`] gives the
+    /// steady-state curve g(v)·sign(v) + σ₂ v (ż = 0); the simulation uses [`Friction::lugre`].
+    Lugre {
+        sigma0: f64,
+        sigma1: f64,
+        viscous: f64,
+        coulomb: f64,
+        static_friction: f64,
+        stribeck_velocity: f64,
+    },
 }
 
 impl Friction {
@@ -110,6 +142,66 @@ impl Friction {
                 (coulomb + (static_friction - coulomb) * (-r * r).exp()) * (v / smoothing).tanh()
                     + viscous * v
             }
+            Friction::Lugre { viscous, .. } => {
+                // steady state: σ₀ z = g(v) sign(v), ż = 0
+                if v == 0.0 {
+                    0.0
+                } else {
+                    self.lugre_level(v).copysign(v) + viscous * v
+                }
+            }
+        }
+    }
+
+    /// True for a law with a state of its own (LuGre's bristle deflection).
+    #[inline]
+    pub fn has_state(&self) -> bool {
+        matches!(self, Friction::Lugre { .. })
+    }
+
+    /// LuGre's g(v) = F_c + (F_s − F_c)·e^{−(v/v_s)²} (N·m); 0 for the other laws.
+    #[inline]
+    fn lugre_level(&self, v: f64) -> f64 {
+        match *self {
+            Friction::Lugre {
+                coulomb,
+                static_friction,
+                stribeck_velocity,
+                ..
+            } => {
+                let r = v / stribeck_velocity;
+                coulomb + (static_friction - coulomb) * (-r * r).exp()
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// LuGre at joint rate `v` (rad/s) and bristle deflection `z` (rad): the friction torque
+    /// magnitude f (N·m; the generalized force is −f) and ż (rad/s). For the laws without a
+    /// state, (f(v), 0).
+    #[inline]
+    pub fn lugre(&self, v: f64, z: f64) -> (f64, f64) {
+        match *self {
+            Friction::Lugre {
+                sigma0,
+                sigma1,
+                viscous,
+                ..
+            } => {
+                // ż = v − σ₀|v|z/g(v); g ≥ F_c, and F_s > 0 or F_c > 0 is checked at validation
+                let zdot = v - sigma0 * v.abs() * z / self.lugre_level(v);
+                (sigma0 * z + sigma1 * zdot + viscous * v, zdot)
+            }
+            _ => (self.torque(v), 0.0),
+        }
+    }
+
+    /// The stiffness of the law at rest (N·m/rad): LuGre's bristles σ₀ (at rest, ż = v, so
+    /// z − z(0) follows the joint angle and σ₀ z acts as a spring); 0 for the other laws.
+    pub fn stiffness_at_rest(&self) -> f64 {
+        match *self {
+            Friction::Lugre { sigma0, .. } => sigma0,
+            _ => 0.0,
         }
     }
 
@@ -135,6 +227,10 @@ impl Friction {
                 smoothing,
                 ..
             } => viscous + static_friction / smoothing,
+            // f = σ₀ z + (σ₁ + σ₂) v to first order about (v, z) = (0, 0), with ż = v
+            Friction::Lugre {
+                sigma1, viscous, ..
+            } => sigma1 + viscous,
         }
     }
 
@@ -145,6 +241,7 @@ impl Friction {
             Friction::StribeckTanh { .. } => FrictionLaw::StribeckTanh,
             Friction::ViscousCoulomb { .. } => FrictionLaw::ViscousCoulomb,
             Friction::Stribeck { .. } => FrictionLaw::Stribeck,
+            Friction::Lugre { .. } => FrictionLaw::Lugre,
         }
     }
 
@@ -188,6 +285,21 @@ impl Friction {
                 *stribeck_velocity,
                 *smoothing,
             ],
+            Friction::Lugre {
+                sigma0,
+                sigma1,
+                viscous,
+                coulomb,
+                static_friction,
+                stribeck_velocity,
+            } => &[
+                *sigma0,
+                *sigma1,
+                *viscous,
+                *coulomb,
+                *static_friction,
+                *stribeck_velocity,
+            ],
         };
         self.law()
             .coefficients()
@@ -228,6 +340,14 @@ impl Friction {
                 stribeck_velocity: values[3],
                 smoothing: values[4],
             },
+            FrictionLaw::Lugre => Friction::Lugre {
+                sigma0: values[0],
+                sigma1: values[1],
+                viscous: values[2],
+                coulomb: values[3],
+                static_friction: values[4],
+                stribeck_velocity: values[5],
+            },
         }
     }
 }
@@ -242,6 +362,8 @@ pub enum FrictionLaw {
     ViscousCoulomb,
     /// `"stribeck"`: [`Friction::Stribeck`].
     Stribeck,
+    /// `"lugre"`: [`Friction::Lugre`].
+    Lugre,
     /// `"none"`: [`Friction::None`].
     None,
 }
@@ -268,10 +390,11 @@ const fn coefficient(key: &'static str, default: Option<f64>, positive: bool) ->
 
 impl FrictionLaw {
     /// Every law, in the order the scenario reader lists them.
-    pub const ALL: [FrictionLaw; 4] = [
+    pub const ALL: [FrictionLaw; 5] = [
         FrictionLaw::StribeckTanh,
         FrictionLaw::ViscousCoulomb,
         FrictionLaw::Stribeck,
+        FrictionLaw::Lugre,
         FrictionLaw::None,
     ];
 
@@ -281,6 +404,7 @@ impl FrictionLaw {
             FrictionLaw::StribeckTanh => "stribeck-tanh",
             FrictionLaw::ViscousCoulomb => "viscous-coulomb",
             FrictionLaw::Stribeck => "stribeck",
+            FrictionLaw::Lugre => "lugre",
             FrictionLaw::None => "none",
         }
     }
@@ -311,7 +435,16 @@ impl FrictionLaw {
             coefficient("stribeck_velocity", None, true),
             coefficient("smoothing", Some(1e-3), true),
         ];
+        const LUGRE: [Coefficient; 6] = [
+            coefficient("sigma0", None, true),
+            coefficient("sigma1", Some(0.0), false),
+            coefficient("viscous", Some(0.0), false),
+            coefficient("coulomb", None, false),
+            coefficient("static_friction", None, false),
+            coefficient("stribeck_velocity", None, true),
+        ];
         match self {
+            FrictionLaw::Lugre => &LUGRE,
             FrictionLaw::StribeckTanh => &STRIBECK_TANH,
             FrictionLaw::ViscousCoulomb => &VISCOUS_COULOMB,
             FrictionLaw::Stribeck => &STRIBECK,

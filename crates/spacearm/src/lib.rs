@@ -86,6 +86,7 @@ pub mod energy;
 mod error;
 mod friction;
 mod inertia;
+pub mod joint_states;
 pub mod key_path;
 mod kinematics;
 mod linalg;
@@ -110,7 +111,7 @@ pub use error::{ModelError, ModelErrorKind, SimError};
 pub use free_base::{Attitude, FreeBase};
 pub use friction::{Coefficient, Friction, FrictionLaw};
 pub use loads::{Load, LoadPulse, LoadTable, PulseShape};
-pub use model::{Analysis, Capture, Joint, Link, Method, Model, OutputSettings, Solver};
+pub use model::{Analysis, Capture, Joint, Link, Method, Model, Motor, OutputSettings, Solver};
 pub use momentum::Momentum;
 pub use scenario::{ModelBuilder, ScenarioError, load, load_bytes, load_str};
 pub use simulate::{

@@ -47,8 +47,30 @@ pub struct Joint {
     pub rest_angle: f64,
     /// Friction law of the joint.
     pub friction: Friction,
-    /// A torque source at the joint (`[joint.drive]`), if any.
+    /// A torque source at the joint (`[joint.drive]`), if any; with a motor it acts on the
+    /// motor.
     pub drive: Option<Drive>,
+    /// The motor behind the joint's spring (`[joint.motor]`, a two-mass joint), if any; without
+    /// one the spring's other end is locked at `rest_angle`.
+    pub motor: Option<Motor>,
+}
+
+/// The motor side of a two-mass flexible joint (Spong's model, IEEE J. Robot. Autom. 1987):
+/// the motor angle θ_m is a state, the joint's spring acts between it and the link,
+///
+/// ```text
+/// J_m θ̈_m = τ_drive − k (θ_m − θ) − f_m(θ̇_m)
+/// ```
+///
+/// and the link side sees τ_spring = k (θ_m − θ). The rotor's mass is part of the links'; its
+/// inertia is reflected through the gear to the joint side, and its gyroscopic coupling with
+/// the link's rotation is neglected (Spong's assumption: J_m carries only the rotor's own spin).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motor {
+    /// J_m (kg·m²), reflected to the joint side, > 0.
+    pub inertia: f64,
+    /// f_m: friction on the motor rate θ̇_m (any law, LuGre included).
+    pub friction: Friction,
 }
 
 impl Joint {
@@ -58,6 +80,7 @@ impl Joint {
         rest_angle: 0.0,
         friction: Friction::PAPER,
         drive: None,
+        motor: None,
     };
 }
 
@@ -203,6 +226,13 @@ pub struct Model {
     pub initial_angles: Vec<f64>,
     /// θ̇(0) (rad/s).
     pub initial_rates: Vec<f64>,
+    /// θ_m(0) (rad, N values; used at the joints with a motor): `None`, the links' θ(0).
+    pub initial_motor_angles: Option<Vec<f64>>,
+    /// θ̇_m(0) (rad/s, N values; used at the joints with a motor): `None`, the links' θ̇(0).
+    pub initial_motor_rates: Option<Vec<f64>>,
+    /// z(0) of the link-side LuGre bristles (rad, N values; used at the joints with LuGre
+    /// friction): `None`, 0. A motor's LuGre bristles start at 0.
+    pub initial_bristle: Option<Vec<f64>>,
     /// Simulated time (s), > 0.
     pub duration: f64,
     /// Output sample rate (Hz): samples at t_k = k/output_rate, k = 0..=⌊duration·output_rate⌋.

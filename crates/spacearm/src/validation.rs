@@ -52,6 +52,15 @@ impl Model {
         let n = self.n();
         per_link("initial.angles", &self.initial_angles, n)?;
         per_link("initial.rates", &self.initial_rates, n)?;
+        for (key, values) in [
+            ("initial.motor_angles", &self.initial_motor_angles),
+            ("initial.motor_rates", &self.initial_motor_rates),
+            ("initial.bristle", &self.initial_bristle),
+        ] {
+            if let Some(v) = values {
+                per_link(key, v, n)?;
+            }
+        }
         validate_base(&self.base, self.duration)?;
         self.validate_free_base()?;
         self.validate_loads()?;
@@ -90,9 +99,12 @@ impl Model {
         let samples = self.sample_count() as u64;
         let columns = match &self.output.columns {
             Some(names) => Selection::parse(self.n(), names).map_err(columns_error)?,
-            None => Selection::all(self.n()),
+            None => Selection::full(self),
         };
-        let values = (columns.len() + 2 * self.dof() + crate::energy::WORKS) as u64;
+        let values = (columns.len()
+            + 2 * self.dof()
+            + crate::joint_states::count(self)
+            + crate::energy::WORKS) as u64;
         let bytes = samples.saturating_mul(values).saturating_mul(8);
         if bytes <= MAX_OUTPUT_BYTES {
             return Ok(());
@@ -329,13 +341,18 @@ fn validate_link(key: &str, l: &Link) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// k ≥ 0, θ_rest finite, the friction law's coefficients and the drive's.
+/// k ≥ 0, θ_rest finite, the friction law's coefficients, the drive's and the motor's
+/// (J_m > 0 and its friction law).
 fn validate_joint(key: &str, j: &Joint) -> Result<(), ModelError> {
     non_negative(&format!("{key}.stiffness"), j.stiffness)?;
     finite(&format!("{key}.rest_angle"), j.rest_angle)?;
     validate_friction(&format!("{key}.friction"), &j.friction)?;
     if let Some(d) = &j.drive {
         validate_drive(&format!("{key}.drive"), d)?;
+    }
+    if let Some(m) = &j.motor {
+        positive(&format!("{key}.motor.inertia"), m.inertia)?;
+        validate_friction(&format!("{key}.motor.friction"), &m.friction)?;
     }
     Ok(())
 }
@@ -428,8 +445,9 @@ fn validate_table(key: &str, t: &LinearTable, names: &[&str]) -> Result<(), Mode
     Ok(())
 }
 
-/// Each coefficient ≥ 0 (> 0 where the law says so); a Stribeck curve's static level at least
-/// its Coulomb level.
+/// Each coefficient ≥ 0 (> 0 where the law says so); a Stribeck curve's and LuGre's static
+/// level at least their Coulomb level; LuGre's Coulomb level > 0 (ż divides by g(v), which
+/// tends to F_c at high speed).
 fn validate_friction(key: &str, f: &Friction) -> Result<(), ModelError> {
     for (c, value) in f.coefficients() {
         let k = format!("{key}.{}", c.key);
@@ -439,7 +457,22 @@ fn validate_friction(key: &str, f: &Friction) -> Result<(), ModelError> {
             non_negative(&k, value)?;
         }
     }
+    if let Friction::Lugre { coulomb, .. } = *f
+        && coulomb <= 0.0
+    {
+        return Err(ModelError::invalid(
+            format!("{key}.coulomb"),
+            format!(
+                "must be > 0 for LuGre friction (its bristle equation divides by the friction level, which tends to `coulomb` when sliding fast), got {coulomb}"
+            ),
+        ));
+    }
     if let Friction::Stribeck {
+        coulomb,
+        static_friction,
+        ..
+    }
+    | Friction::Lugre {
         coulomb,
         static_friction,
         ..
@@ -449,7 +482,7 @@ fn validate_friction(key: &str, f: &Friction) -> Result<(), ModelError> {
         return Err(ModelError::invalid(
             format!("{key}.static_friction"),
             format!(
-                "must be at least `coulomb` ({coulomb}) for a Stribeck curve, got {static_friction}"
+                "must be at least `coulomb` ({coulomb}) for a Stribeck curve or LuGre, got {static_friction}"
             ),
         ));
     }

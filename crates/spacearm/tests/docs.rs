@@ -20,8 +20,8 @@ fn every_output_column_has_a_unit_and_a_meaning() {
     for c in spacearm::columns::COLUMNS {
         assert!(!c.unit.is_empty() && !c.meaning.is_empty(), "{}", c.name);
     }
-    // the full output's names are the table's, expanded per joint
-    let names = spacearm::Output::Full.selection(3).names();
+    // every column is the table's, expanded per joint
+    let names = spacearm::columns::Selection::all(3).names();
     assert_eq!(
         names.len(),
         spacearm::columns::COLUMNS

@@ -69,6 +69,7 @@ fn model_of(s: &Value) -> Model {
                 stribeck_sharpness: w2[i],
             },
             drive: None,
+            motor: None,
         })
         .collect();
     let b = &s["base"];

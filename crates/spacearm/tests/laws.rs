@@ -615,7 +615,9 @@ fn the_lean_output_agrees_with_the_full_one() {
     .unwrap();
     assert_eq!(
         lean.trajectory.names,
-        spacearm::Output::Ender.selection(2).names()
+        spacearm::Output::Ender
+            .selection(&spacearm::Model::paper_arm(1.0))
+            .names()
     );
     for c in ["theta1", "theta2", "ender_dx", "ender_dy"] {
         let want = r.trajectory.column(c).unwrap();
@@ -723,6 +725,7 @@ fn power_balance_holds_at_random_states() {
                     rest_angle: r.range(-0.5, 0.5),
                     friction: Friction::PAPER,
                     drive: None,
+                    motor: None,
                 })
                 .collect();
             let model = Model::builder(1.0, 100.0)

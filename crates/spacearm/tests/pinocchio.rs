@@ -53,6 +53,7 @@ fn model_of(s: &Value) -> Model {
                 stribeck_sharpness: w2[i],
             },
             drive: None,
+            motor: None,
         })
         .collect::<Vec<_>>();
     Model::builder(1.0, 1000.0)

@@ -206,10 +206,14 @@ fn the_memory_a_run_plans_is_bounded_and_the_message_says_what_to_change() {
 fn an_output_computes_only_the_stages_its_columns_need() {
     use spacearm::columns::Stage;
     assert_eq!(
-        spacearm::Output::Ender.selection(2).needs(),
+        spacearm::Output::Ender
+            .selection(&spacearm::Model::paper_arm(1.0))
+            .needs(),
         Stage::Displacement
     );
-    assert_eq!(spacearm::Output::Full.selection(2).needs(), Stage::Energy);
+    assert_eq!(spacearm::Output::Full
+            .selection(&spacearm::Model::paper_arm(1.0))
+            .needs(), Stage::Energy);
     let angles = spacearm::columns::Selection::named(3, &["t", "theta{i}"]);
     assert_eq!(
         (angles.needs(), angles.names()),

@@ -158,25 +158,44 @@ pub fn bias(_model: &Model, d: &mut Data) {
     }
 }
 
-/// Stage 5a: write the joint forces `d.tau_spring` = −K(θ − θ_rest) (eq. 15),
-/// `d.tau_friction` = −f(θ̇) (eq. 14 or another law) and `d.tau_drive` (the joint drives,
-/// [`crate::drive`], at `d.t`; on/off by `d.piece_time`) for `d.q`, `d.v`.
+/// Stage 5a: write the joint forces `d.tau_spring` = −K(θ − θ_m) (eq. 15; θ_m = θ_rest at a
+/// joint without a motor), `d.tau_friction` = −f(θ̇) (eq. 14 or another law; LuGre from the
+/// bristles `d.bristle`, writing `d.bristle_dot`) and `d.tau_drive` (the joint drives,
+/// [`crate::drive`], at `d.t`; on/off by `d.piece_time`) for `d.q`, `d.v`; at a joint with a
+/// motor ([`crate::model::Motor`]) also the motor's drive, friction and θ̈_m
+/// (`d.motor_drive`, `d.tau_motor_friction`, `d.motor_bristle_dot`, `d.motor_a`).
 #[inline(always)]
 pub fn joint_torques(model: &Model, d: &mut Data) {
     let (t, inside) = (d.t, d.piece_time.unwrap_or(d.t));
-    let joints = model.joints.iter().zip(&d.q).zip(&d.v);
-    let out = d
-        .tau_spring
-        .iter_mut()
-        .zip(&mut d.tau_friction)
-        .zip(&mut d.tau_drive);
-    for (((j, &q), &v), ((spring, friction), drive)) in joints.zip(out) {
-        *spring = spring::spring_torque(j.stiffness, j.rest_angle, q);
-        *friction = -j.friction.torque(v);
-        *drive = j
+    for (i, j) in model.joints.iter().enumerate() {
+        let (q, v, qm) = (d.q[i], d.v[i], d.motor_q[i]);
+        d.tau_spring[i] = spring::spring_torque(j.stiffness, qm, q);
+        d.tau_friction[i] = if j.friction.has_state() {
+            let (f, zdot) = j.friction.lugre(v, d.bristle[i]);
+            d.bristle_dot[i] = zdot;
+            -f
+        } else {
+            -j.friction.torque(v)
+        };
+        let Some(motor) = &j.motor else {
+            d.tau_drive[i] = j
+                .drive
+                .as_ref()
+                .map_or(0.0, |dr| dr.torque(t, inside, q, v));
+            continue;
+        };
+        // a two-mass joint: the drive turns the motor, the spring couples it to the link
+        let vm = d.motor_v[i];
+        let drive = j
             .drive
             .as_ref()
-            .map_or(0.0, |dr| dr.torque(t, inside, q, v));
+            .map_or(0.0, |dr| dr.torque(t, inside, qm, vm));
+        let (fm, zmdot) = motor.friction.lugre(vm, d.motor_bristle[i]);
+        d.motor_bristle_dot[i] = zmdot;
+        d.tau_drive[i] = 0.0;
+        d.motor_drive[i] = drive;
+        d.tau_motor_friction[i] = -fm;
+        d.motor_a[i] = (drive - d.tau_spring[i] - fm) / motor.inertia;
     }
 }
 

@@ -11,7 +11,7 @@
 //! With x = (δθ, θ̇) = (θ − θ_rest, θ̇), first order in x and in the inputs u:
 //!
 //! ```text
-//! M δθ̈ + C δθ̇ + K δθ = G u          M = M(θ_rest),  K = diag(kᵢ + k_p,i),  C = diag(cᵢ + k_d,i)
+//! M δθ̈ + C δθ̇ + K δθ = G u          M = M(θ_rest),  K = diag(kᵢ + k_p,i (+ σ₀,ᵢ)),  C = diag(cᵢ + k_d,i)
 //!
 //! A = [[0, I], [−M⁻¹K, −M⁻¹C]]       B = [[0], [M⁻¹G]]
 //! C_y = [[I, 0], [J_E, 0]]            D = 0
@@ -49,6 +49,21 @@
 //! [`Linearization`] rule: its exact slope at zero rate (`tangent`, the default), its viscous
 //! part alone (`viscous`), or its describing function at a joint-rate amplitude (`equivalent`,
 //! see [`crate::describing`]).
+//!
+//! LuGre friction at rest, to first order in (δθ, θ̇, z): ż = θ̇ (the term σ₀|θ̇|z/g is of second
+//! order), f = σ₀ z + (σ₁ + σ₂) θ̇. With z(0) = δθ(0) (both 0 at rest), z = δθ at all times, so
+//! under `tangent` the bristles are a spring σ₀ in parallel with the joint's (K gets σ₀) and a
+//! damper σ₁ + σ₂ (C): the sticking joint of pre-sliding. `viscous` keeps σ₂ alone and
+//! `equivalent` the describing function of the sliding curve g(v)·sign(v) + σ₂v; neither has
+//! the bristle spring.
+//!
+//! # Two-mass joints
+//!
+//! A joint with a motor (`[joint.motor]`) adds its motor angle θ_m as a coordinate after the
+//! joint angles (states `theta_m{i}`, `theta_m{i}_dot`): M gets J_m on the diagonal, the spring
+//! kᵢ couples θᵢ and θ_m,i (K = [[k, −k], [−k, k]] on the pair), the link keeps its friction,
+//! the motor its own and the drive's gains (`second_order`). A free base's linear model does
+//! not take motors yet ([`LinearizeError::FreeBaseMotors`]).
 
 mod free;
 
@@ -129,10 +144,20 @@ impl Linearization {
         }
     }
 
-    /// The damping (N·m·s/rad) of `joint` in the linear model: its friction law's viscous
-    /// coefficient by this rule plus its PD drive's k_d.
+    /// The damping (N·m·s/rad) of `joint` (without a motor) in the linear model: its friction
+    /// law's viscous coefficient by this rule plus its PD drive's k_d.
     pub fn joint_damping(&self, joint: &crate::Joint) -> f64 {
         self.damping(&joint.friction) + joint.drive.as_ref().map_or(0.0, |d| d.gains().1)
+    }
+
+    /// The stiffness (N·m/rad) this rule gives `law`: LuGre's bristle stiffness σ₀ under
+    /// `tangent` (pre-sliding: at rest ż = θ̇, so z follows the joint angle), 0 otherwise (the
+    /// `viscous` and `equivalent` rules describe a sliding joint).
+    pub fn stiffness(&self, law: &crate::Friction) -> f64 {
+        match self {
+            Linearization::Tangent => law.stiffness_at_rest(),
+            _ => 0.0,
+        }
     }
 
     /// The viscous coefficient (N·m·s/rad) this rule gives `law`.
@@ -252,6 +277,10 @@ pub enum LinearizeError {
     UnknownRule { name: String },
     #[error("the scenario has no capture, so there is no captured arm to linearize")]
     NoCapture,
+    #[error(
+        "the linear model of a free base does not take two-mass joints (`[joint.motor]`) yet; simulate it, or linearize it on a prescribed base"
+    )]
+    FreeBaseMotors,
 }
 
 /// The linear model ẋ = A x + B u, y = C x + D u (module docs), with the matrices it is built
@@ -304,10 +333,10 @@ pub struct RigidMode {
     pub shape: Vec<f64>,
 }
 
-/// The stiffness (N·m/rad) of `joint` in the linear model: its spring's k plus its PD drive's
-/// k_p.
-pub fn joint_stiffness(joint: &crate::Joint) -> f64 {
-    joint.stiffness + joint.drive.as_ref().map_or(0.0, |d| d.gains().0)
+/// The stiffness (N·m/rad) of `joint` (without a motor) in the linear model by `rule`: its
+/// spring's k plus its PD drive's k_p plus LuGre's σ₀ under `tangent`.
+pub fn joint_stiffness(joint: &crate::Joint, rule: Linearization) -> f64 {
+    joint.stiffness + joint.drive.as_ref().map_or(0.0, |d| d.gains().0) + rule.stiffness(&joint.friction)
 }
 
 /// The links of the chosen arm (targets merged for [`Attached::Captured`]).
@@ -395,22 +424,22 @@ pub fn linearize(
 ) -> Result<LinearModel, LinearizeError> {
     rule.validate()?;
     if model.is_free() {
+        if model.joints.iter().any(|j| j.motor.is_some()) {
+            return Err(LinearizeError::FreeBaseMotors);
+        }
         return free::linearize(model, rule, attached);
     }
     let links = links_of(model, attached)?;
     let n = links.len();
     let rest = rest_angles(model);
     let mut d = rest_data(model, &links, &rest);
-    let mass = DMatrix::from_row_slice(n, n, &d.mass_matrix);
-    let stiffness = DMatrix::from_diagonal(&DVector::from_iterator(
-        n,
-        model.joints.iter().map(joint_stiffness),
-    ));
-    let damping = DMatrix::from_diagonal(&DVector::from_iterator(
-        n,
-        model.joints.iter().map(|j| rule.joint_damping(j)),
-    ));
-    let g = input_forces(model, &mut d);
+    // the coordinates: θ, then the motor angles θ_m of the joints with a motor
+    let motors: Vec<usize> = (0..n).filter(|&i| model.joints[i].motor.is_some()).collect();
+    let nc = n + motors.len();
+    let (mass, stiffness, damping) = second_order(model, rule, &d.mass_matrix, &motors);
+    let g_links = input_forces(model, &mut d);
+    let mut g = DMatrix::zeros(nc, Input::ALL.len());
+    g.view_mut((0, 0), (n, Input::ALL.len())).copy_from(&g_links);
     // M⁻¹ [K, C, G] by Cholesky
     let chol = mass
         .clone()
@@ -418,27 +447,32 @@ pub fn linearize(
         .ok_or(LinearizeError::SingularMassMatrix)?;
     let (mk, mc, mg) = (chol.solve(&stiffness), chol.solve(&damping), chol.solve(&g));
     // A = [[0, I], [−M⁻¹K, −M⁻¹C]],  B = [[0], [M⁻¹G]]
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n)).fill_with_identity();
-    a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
-    a.view_mut((n, n), (n, n)).copy_from(&(-mc));
-    let mut b = DMatrix::zeros(2 * n, Input::ALL.len());
-    b.view_mut((n, 0), (n, Input::ALL.len())).copy_from(&mg);
+    let mut a = DMatrix::zeros(2 * nc, 2 * nc);
+    a.view_mut((0, nc), (nc, nc)).fill_with_identity();
+    a.view_mut((nc, 0), (nc, nc)).copy_from(&(-mk));
+    a.view_mut((nc, nc), (nc, nc)).copy_from(&(-mc));
+    let mut b = DMatrix::zeros(2 * nc, Input::ALL.len());
+    b.view_mut((nc, 0), (nc, Input::ALL.len())).copy_from(&mg);
     // y = (δθ, J_E δθ): base-frame ender Jacobian at rest (world = base at θ₀ = 0)
     let mut jac = vec![0.0; 2 * n];
     crate::kinematics::ender_jacobian_world(&d, &mut jac);
-    let mut c = DMatrix::zeros(n + 2, 2 * n);
+    let mut c = DMatrix::zeros(n + 2, 2 * nc);
     c.view_mut((0, 0), (n, n)).fill_with_identity();
     for j in 0..n {
         c[(n, j)] = jac[j];
         c[(n + 1, j)] = jac[n + j];
     }
     let names = (1..=n).map(|i| format!("theta{i}"));
+    let coordinates: Vec<String> = names
+        .clone()
+        .chain(motors.iter().map(|i| format!("theta_m{}", i + 1)))
+        .collect();
     Ok(LinearModel {
         linearization: rule,
-        state: names
-            .clone()
-            .chain((1..=n).map(|i| format!("theta{i}_dot")))
+        state: coordinates
+            .iter()
+            .cloned()
+            .chain(coordinates.iter().map(|c| format!("{c}_dot")))
             .collect(),
         inputs: Input::ALL.to_vec(),
         outputs: names
@@ -454,6 +488,56 @@ pub fn linearize(
         input_forces: g,
         rigid_modes: Vec::new(),
     })
+}
+
+/// M, K, C of the coordinates (θ, θ_m of the joints `motors`) at rest, from the links' mass
+/// matrix `m_links` (N×N, row-major):
+///
+/// ```text
+/// M = [[M(θ_rest), 0], [0, diag J_m]]
+/// K = [[K_θ, −K_m], [−K_mᵀ, K_mm]]   C = [[C_θ, 0], [0, C_mm]]
+/// ```
+///
+/// At a joint without a motor K_θ,ii = kᵢ + k_p,i + σ₀,ᵢ (the spring, a PD drive, LuGre's
+/// bristles under the `tangent` rule) and C_θ,ii = its friction's coefficient by the rule plus
+/// k_d,i. At a joint with one, the spring kᵢ couples θᵢ and θ_m,i (K_m,ii = kᵢ), the link keeps
+/// its friction (K_θ,ii = kᵢ + σ₀,ᵢ) and the motor takes the drive and its own friction
+/// (K_mm = kᵢ + k_p,i + σ₀,m, C_mm = f_m's coefficient + k_d,i).
+fn second_order(
+    model: &Model,
+    rule: Linearization,
+    m_links: &[f64],
+    motors: &[usize],
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = model.n();
+    let nc = n + motors.len();
+    let mut mass = DMatrix::zeros(nc, nc);
+    mass.view_mut((0, 0), (n, n))
+        .copy_from(&DMatrix::from_row_slice(n, n, m_links));
+    let mut stiffness = DMatrix::zeros(nc, nc);
+    let mut damping = DMatrix::zeros(nc, nc);
+    for (i, j) in model.joints.iter().enumerate() {
+        let (kp, kd) = j.drive.as_ref().map_or((0.0, 0.0), |d| d.gains());
+        let friction = (rule.stiffness(&j.friction), rule.damping(&j.friction));
+        let motor = j.motor.as_ref().zip(motors.iter().position(|&m| m == i));
+        match motor {
+            None => {
+                stiffness[(i, i)] = j.stiffness + kp + friction.0;
+                damping[(i, i)] = friction.1 + kd;
+            }
+            Some((motor, k)) => {
+                let (m, mf) = (n + k, &motor.friction);
+                mass[(m, m)] = motor.inertia;
+                stiffness[(i, i)] = j.stiffness + friction.0;
+                stiffness[(i, m)] = -j.stiffness;
+                stiffness[(m, i)] = -j.stiffness;
+                stiffness[(m, m)] = j.stiffness + kp + rule.stiffness(mf);
+                damping[(i, i)] = friction.1;
+                damping[(m, m)] = rule.damping(mf) + kd;
+            }
+        }
+    }
+    (mass, stiffness, damping)
 }
 
 /// A frequency-response input: one of the model's inputs, or the base rotation rate ω_z, which

@@ -9,7 +9,9 @@ use crate::checks::{positive, quoted};
 use crate::error::ModelError;
 use crate::friction::Friction;
 use crate::loads::{Load, LoadPulse, LoadTable, PulseShape};
-use crate::model::{Analysis, Capture, Format, Joint, Link, Method, Model, OutputSettings, Solver};
+use crate::model::{
+    Analysis, Capture, Format, Joint, Link, Method, Model, Motor, OutputSettings, Solver,
+};
 use crate::tables::LinearTable;
 
 use super::disturbance::disturbance;
@@ -36,6 +38,9 @@ impl Model {
             captures: captures(spec)?,
             initial_angles: init.angles.unwrap_or_else(|| vec![0.0; n]),
             initial_rates: init.rates.unwrap_or_else(|| vec![0.0; n]),
+            initial_motor_angles: init.motor_angles,
+            initial_motor_rates: init.motor_rates,
+            initial_bristle: init.bristle,
             duration,
             output_rate: spec.output_rate,
             solver: solver(spec, duration)?,
@@ -93,6 +98,16 @@ fn links_and_joints(spec: &Scenario) -> Result<(Vec<Link>, Vec<Joint>), ModelErr
             drive: match &j.drive {
                 None => None,
                 Some(d) => Some(drive(&format!("joint[{i}].drive"), d)?),
+            },
+            motor: match &j.motor {
+                None => None,
+                Some(m) => Some(Motor {
+                    inertia: m.inertia,
+                    friction: match &m.friction {
+                        None => Friction::None,
+                        Some(f) => friction(&format!("joint[{i}].motor.friction"), f)?,
+                    },
+                }),
             },
         })
     });

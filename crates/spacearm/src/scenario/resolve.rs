@@ -12,7 +12,7 @@ use crate::model::{Analysis, Capture, Joint, Link, Model, OutputSettings, Solver
 
 use super::spec::{
     AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, DriveSpec, FrictionSpec,
-    InitialSpec, JointSpec, LinkSpec, LoadSpec, LoadTableSpec, MotionSpec, MotionTableSpec,
+    InitialSpec, JointSpec, LinkSpec, LoadSpec, LoadTableSpec, MotionSpec, MotionTableSpec, MotorSpec,
     OutputSpec, ProfileSpec, RotationSpec, Scenario, SolverSpec,
 };
 
@@ -27,6 +27,9 @@ impl Model {
             initial: Some(InitialSpec {
                 angles: Some(self.initial_angles.clone()),
                 rates: Some(self.initial_rates.clone()),
+                motor_angles: self.initial_motor_angles.clone(),
+                motor_rates: self.initial_motor_rates.clone(),
+                bristle: self.initial_bristle.clone(),
             }),
             base: Some(base_spec(&self.base, self.free_base.as_ref())),
             links: self.links.iter().map(link_spec).collect(),
@@ -110,6 +113,10 @@ pub(super) fn joint_spec(j: &Joint) -> JointSpec {
         rest_angle: Some(j.rest_angle),
         friction: Some(friction_spec(&j.friction)),
         drive: j.drive.as_ref().map(drive_spec),
+        motor: j.motor.as_ref().map(|m| MotorSpec {
+            inertia: m.inertia,
+            friction: Some(friction_spec(&m.friction)),
+        }),
     }
 }
 

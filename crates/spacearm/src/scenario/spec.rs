@@ -93,6 +93,17 @@ pub struct JointSpec {
     pub friction: Option<FrictionSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drive: Option<DriveSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor: Option<MotorSpec>,
+}
+
+/// `[joint.motor]`: a two-mass joint's motor side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorSpec {
+    pub inertia: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<FrictionSpec>,
 }
 
 /// `[joint.drive]`: `model` selects the drive; only its keys are allowed.
@@ -149,6 +160,10 @@ pub struct FrictionSpec {
     pub stribeck_velocity: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub smoothing: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma0: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma1: Option<f64>,
 }
 
 /// `[initial]`.
@@ -159,6 +174,12 @@ pub struct InitialSpec {
     pub angles: Option<Vec<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rates: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_angles: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_rates: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bristle: Option<Vec<f64>>,
 }
 
 /// `[base]`.
@@ -313,8 +334,10 @@ impl FrictionSpec {
     /// The coefficient keys of `[joint.friction]` with their values, in the order the table
     /// declares them (the union of every law's keys; [`crate::FrictionLaw::coefficients`] says
     /// which belong to which law).
-    pub fn coefficients(&self) -> [(&'static str, Option<f64>); 8] {
+    pub fn coefficients(&self) -> [(&'static str, Option<f64>); 10] {
         [
+            ("sigma0", self.sigma0),
+            ("sigma1", self.sigma1),
             ("viscous", self.viscous),
             ("coulomb", self.coulomb),
             ("stribeck", self.stribeck),
@@ -340,6 +363,8 @@ impl FrictionSpec {
             "static_friction" => &mut self.static_friction,
             "stribeck_velocity" => &mut self.stribeck_velocity,
             "smoothing" => &mut self.smoothing,
+            "sigma0" => &mut self.sigma0,
+            "sigma1" => &mut self.sigma1,
             other => panic!("[joint.friction] has no key `{other}`"),
         };
         *field = Some(value);

@@ -26,11 +26,11 @@ pub(super) struct Tolerances {
 }
 
 impl Tolerances {
-    /// q, q̇ (θ, θ̇, and a free base's coordinates and rates) under error control with the
-    /// model's tolerances; the components after them (the energy works) not (rtol 0, atol huge),
-    /// so that they never shorten a step.
+    /// q, q̇ (θ, θ̇, and a free base's coordinates and rates) and the joints' own states under
+    /// error control with the model's tolerances; the components after them (the energy works)
+    /// not (rtol 0, atol huge), so that they never shorten a step.
     pub(super) fn new(model: &Model, dim: usize) -> Tolerances {
-        let n2 = 2 * model.dof();
+        let n2 = 2 * model.dof() + crate::joint_states::count(model);
         Tolerances {
             rtol: (0..dim)
                 .map(|i| if i < n2 { model.solver.rtol } else { 0.0 })

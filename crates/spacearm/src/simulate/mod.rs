@@ -46,8 +46,10 @@ use run::Run;
 /// What the output trajectory holds.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum Output {
-    /// Every column of [`crate::columns::COLUMNS`]: state, ender kinematics, base motion, loads,
-    /// torques by source and the energy balance (one extra evaluation of the model per sample).
+    /// Every column of [`crate::columns::COLUMNS`] that applies to the model
+    /// ([`Selection::full`]): state, ender kinematics, base motion, loads, torques by source, the
+    /// energy balance, momentum, and the motors and bristles where the model has them (one extra
+    /// evaluation of the model per sample).
     #[default]
     Full,
     /// Only `t`, the joint angles and rates, `ender_dx` and `ender_dy` (kinematics only): for
@@ -59,12 +61,12 @@ pub enum Output {
 }
 
 impl Output {
-    /// The columns of this output for an arm of `n` links (a [`Output::Columns`] selection as
-    /// it is: [`simulate_with`] refuses one made for another `n`).
-    pub fn selection(&self, n: usize) -> Selection {
+    /// The columns of this output for `model` (a [`Output::Columns`] selection as it is:
+    /// [`simulate_with`] refuses one made for another number of links).
+    pub fn selection(&self, model: &Model) -> Selection {
         match self {
-            Output::Full => Selection::all(n),
-            Output::Ender => Selection::named(n, &ENDER),
+            Output::Full => Selection::full(model),
+            Output::Ender => Selection::named(model.n(), &ENDER),
             Output::Columns(s) => s.clone(),
         }
     }
@@ -249,7 +251,7 @@ fn run_at(
     times: Vec<f64>,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Simulation, SimError> {
-    let selection = options.output.selection(model.n());
+    let selection = options.output.selection(model);
     if selection.links() != model.n() {
         return Err(SimError::InvalidModel(ModelError::invalid(
             "output.columns",
@@ -263,7 +265,9 @@ fn run_at(
     // energy columns integrate the works too (2D + 4 components, D = N for a prescribed base,
     // N + 3 for a free one)
     let works = selection.needs() >= crate::columns::Stage::Energy;
-    let len = 2 * model.dof() + if works { crate::energy::WORKS } else { 0 };
+    let len = 2 * model.dof()
+        + crate::joint_states::count(model)
+        + if works { crate::energy::WORKS } else { 0 };
     macro_rules! by_length {
         ($($len:literal)*) => {
             match len {
@@ -272,7 +276,7 @@ fn run_at(
             }
         };
     }
-    by_length!(2 4 6 8 10 12 14 16 18 20 22)
+    by_length!(2 4 5 6 7 8 9 10 11 12 13 14 16 18 20 22)
 }
 
 /// The pipeline: for every event-free piece, apply its captures, set its sources, integrate it,

@@ -1,8 +1,10 @@
-//! The right-hand side handed to the integrator: y = (θ, θ̇[, W_load, W_base, W_drive,
-//! D_friction]) and dy/dt = (θ̇, θ̈[, θ̇ᵀτ_load, θ̇ᵀτ_base, θ̇ᵀτ_drive, −θ̇ᵀτ_friction]) from one
-//! [`forward`] evaluation; for a free base y = (q, q̇[, W_load, W_actuator, W_drive,
-//! D_friction]) with q = (x_O, y_O, θ₀, θ) and the works of the ender loads and of the base's
-//! actuators in the inertial frame.
+//! The right-hand side handed to the integrator: y = (θ, θ̇, s[, W_load, W_base, W_drive,
+//! D_friction]) and dy/dt = (θ̇, θ̈, ṡ[, θ̇ᵀτ_load, θ̇ᵀτ_base, P_drive, P_friction]) from one
+//! [`forward`] evaluation, s the joints' own states ([`crate::joint_states`]: motor angles and
+//! rates, LuGre bristles; none for the paper's joints), P_drive = θ̇ᵀτ_drive + θ̇_mᵀτ_drive,m and
+//! P_friction = −θ̇ᵀτ_friction − θ̇_mᵀτ_friction,m; for a free base y = (q, q̇, s[, W_load,
+//! W_actuator, W_drive, D_friction]) with q = (x_O, y_O, θ₀, θ) and the works of the ender loads
+//! and of the base's actuators in the inertial frame.
 
 use std::cell::RefCell;
 
@@ -48,16 +50,19 @@ impl<'a> Rhs<'a> {
         let n = d.n;
         set_state(&mut d, t, y);
         let result = forward(self.model, &mut d);
-        // dθ/dt = θ̇, dθ̇/dt = θ̈, and the power of loads, base forces, drives and friction
+        // dθ/dt = θ̇, dθ̇/dt = θ̈, the joint states' rates, and the power of loads, base forces,
+        // drives and friction
         let v = &y[n..2 * n];
         dydt[..n].copy_from_slice(v);
         dydt[n..2 * n].copy_from_slice(&d.a);
-        if dydt.len() > 2 * n {
+        let w = 2 * n + d.joint_states.len();
+        d.joint_state_rates(&mut dydt[2 * n..w]);
+        if dydt.len() > w {
             let dot = |a: &[f64]| a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
-            dydt[2 * n] = dot(&d.tau_load);
-            dydt[2 * n + 1] = dot(&d.tau_base);
-            dydt[2 * n + 2] = dot(&d.tau_drive);
-            dydt[2 * n + 3] = -dot(&d.tau_friction);
+            dydt[w] = dot(&d.tau_load);
+            dydt[w + 1] = dot(&d.tau_base);
+            dydt[w + 2] = dot(&d.tau_drive) + motor_power(&d, &d.motor_drive);
+            dydt[w + 3] = -dot(&d.tau_friction) - motor_power(&d, &d.tau_motor_friction);
         }
         if let Err(e) = result {
             self.record(e);
@@ -70,15 +75,18 @@ impl<'a> Rhs<'a> {
         let dim = d.n + BASE_DOF;
         set_state_free(&mut d, t, y);
         let result = free_base::forward(self.model, &mut d);
-        // dq/dt = q̇, dq̇/dt = q̈, and the power of loads, actuators, drives and friction
+        // dq/dt = q̇, dq̇/dt = q̈, the joint states' rates, and the power of loads, actuators,
+        // drives and friction
         dydt[..dim].copy_from_slice(&y[dim..2 * dim]);
         dydt[dim..2 * dim].copy_from_slice(&d.free.a);
-        if dydt.len() > 2 * dim {
-            dydt[2 * dim] = free_base::load_power(&d);
-            dydt[2 * dim + 1] = free_base::actuator_power(&d);
+        let w = 2 * dim + d.joint_states.len();
+        d.joint_state_rates(&mut dydt[2 * dim..w]);
+        if dydt.len() > w {
+            dydt[w] = free_base::load_power(&d);
+            dydt[w + 1] = free_base::actuator_power(&d);
             let dot = |a: &[f64]| a.iter().zip(&d.v).map(|(x, y)| x * y).sum::<f64>();
-            dydt[2 * dim + 2] = dot(&d.tau_drive);
-            dydt[2 * dim + 3] = -dot(&d.tau_friction);
+            dydt[w + 2] = dot(&d.tau_drive) + motor_power(&d, &d.motor_drive);
+            dydt[w + 3] = -dot(&d.tau_friction) - motor_power(&d, &d.tau_motor_friction);
         }
         if let Err(e) = result {
             self.record(e);
@@ -94,7 +102,17 @@ impl<'a> Rhs<'a> {
     }
 }
 
-/// Set the state of `d` to (t, θ, θ̇) = (`t`, `y[..N]`, `y[N..2N]`).
+/// θ̇_mᵀ τ for a torque `tau` acting on the motors (0 without motors).
+#[inline]
+fn motor_power(d: &Data, tau: &[f64]) -> f64 {
+    if d.joint_states.is_empty() {
+        return 0.0;
+    }
+    tau.iter().zip(&d.motor_v).map(|(x, y)| x * y).sum()
+}
+
+/// Set the state of `d` to (t, θ, θ̇, s) = (`t`, `y[..N]`, `y[N..2N]`, the joint states after
+/// them).
 #[inline]
 pub(super) fn set_state(d: &mut Data, t: f64, y: &[f64]) {
     let n = d.n;
@@ -104,6 +122,10 @@ pub(super) fn set_state(d: &mut Data, t: f64, y: &[f64]) {
     for ((q, v), (&x, &xd)) in d.q.iter_mut().zip(&mut d.v).zip(yq.iter().zip(yv)) {
         *q = x;
         *v = xd;
+    }
+    if !d.joint_states.is_empty() {
+        let s = d.joint_states.len();
+        d.set_joint_states(&y[2 * n..2 * n + s]);
     }
 }
 
@@ -119,6 +141,8 @@ pub(super) fn set_state_free(d: &mut Data, t: f64, y: &[f64]) {
     d.base.velocity_w = [y[dim], y[dim + 1]];
     d.base.rate = y[dim + 2];
     d.v.copy_from_slice(&y[dim + BASE_DOF..2 * dim]);
+    let s = d.joint_states.len();
+    d.set_joint_states(&y[2 * dim..2 * dim + s]);
 }
 
 /// Set the state of `d` for either kind of base.

@@ -54,8 +54,8 @@ pub(super) fn write_row(
         ender_motion(model, d);
     }
     let energy = if needs >= Stage::Energy {
-        let dof = model.dof();
-        let works = std::array::from_fn(|k| y[2 * dof + k]);
+        let w = 2 * model.dof() + d.joint_states.len();
+        let works = std::array::from_fn(|k| y[w + k]);
         EnergyBalance::new(model, d, works, context.e0, context.capture_energy)
     } else {
         EnergyBalance::default()

@@ -22,8 +22,9 @@ pub(super) struct Run<'a, S> {
     model: &'a Model,
     selection: Selection,
     rhs: Rhs<'a>,
-    /// The integrated state at the start of the next piece: θ, θ̇ (a free base: q, q̇) and, when
-    /// energy columns are selected, the works W_load, W_base, W_drive, D_friction.
+    /// The integrated state at the start of the next piece: θ, θ̇ (a free base: q, q̇), the
+    /// joints' own states and, when energy columns are selected, the works W_load, W_base,
+    /// W_drive, D_friction.
     y: Vec<f64>,
     /// The output sample times (t_k = k / output_rate, or the caller's of `simulate_at`).
     times: Vec<f64>,
@@ -52,6 +53,7 @@ impl<'a, S: StateVec> Run<'a, S> {
         } else {
             0
         };
+        let joint_states = crate::joint_states::initial(model);
         let y: Vec<f64> = match &model.free_base {
             // O at the origin, θ₀ = 0; v_O and ω at their initial values
             Some(fb) => [0.0, 0.0, 0.0]
@@ -59,6 +61,7 @@ impl<'a, S: StateVec> Run<'a, S> {
                 .chain(&model.initial_angles)
                 .chain(&[model.base.velocity[0], model.base.velocity[1], fb.rate])
                 .chain(&model.initial_rates)
+                .chain(&joint_states)
                 .copied()
                 .chain(std::iter::repeat_n(0.0, works))
                 .collect(),
@@ -66,6 +69,7 @@ impl<'a, S: StateVec> Run<'a, S> {
                 .initial_angles
                 .iter()
                 .chain(&model.initial_rates)
+                .chain(&joint_states)
                 .copied()
                 .chain(std::iter::repeat_n(0.0, works))
                 .collect(),
