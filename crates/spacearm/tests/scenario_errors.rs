@@ -121,11 +121,11 @@ fn names_are_listed_from_one_list_per_enum() {
     );
     let e = error(
         "[[link]]\nlength = 0.1\ncom = 0.05\nmass = 1.0\ninertia = 0.01\n\
-         [[joint]]\nstiffness = 1.0\n[joint.friction]\nmodel = \"lugre\"\n",
+         [[joint]]\nstiffness = 1.0\n[joint.friction]\nmodel = \"dahl\"\n",
     );
     assert!(
         e.message.ends_with(
-            "expected one of \"stribeck-tanh\", \"viscous-coulomb\", \"stribeck\", \"none\""
+            "expected one of \"stribeck-tanh\", \"viscous-coulomb\", \"stribeck\", \"lugre\", \"none\""
         ),
         "{e}"
     );
