@@ -845,9 +845,9 @@ mod tests {
             let e = Selection::parse(2, &names).unwrap_err();
             assert_eq!((e.index, e.name.as_str()), (index, bad));
             assert!(
-                e.expected
-                    .contains("joints, ender, base, loads, torques, energy, momentum, motors, bristles")
-                    && e.expected.contains("theta1…theta2"),
+                e.expected.contains(
+                    "joints, ender, base, loads, torques, energy, momentum, motors, bristles"
+                ) && e.expected.contains("theta1…theta2"),
                 "{}",
                 e.expected
             );

@@ -81,7 +81,11 @@ fn a_torque_below_static_friction_gives_a_bounded_pre_sliding_displacement() {
         "θ = {} rad, quasi-static LuGre {expected}",
         theta[last]
     );
-    assert!((z[last] - tau / sigma0).abs() < 1e-4 * tau / sigma0, "z = {}", z[last]);
+    assert!(
+        (z[last] - tau / sigma0).abs() < 1e-4 * tau / sigma0,
+        "z = {}",
+        z[last]
+    );
     // it stays stuck: it creeps at the rate of the loading (θ/2 s ≈ 3e-5 rad/s), far below
     // v_s = 0.01 rad/s, and its displacement stays of order τ/σ₀
     let max_rate = rate.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -91,7 +95,10 @@ fn a_torque_below_static_friction_gives_a_bounded_pre_sliding_displacement() {
     let tanh = one_link(sigma0, &[0.0, 2.0, 3.0], &[0.0, 0.5, 0.5], 3.0)
         .replace("model = \"lugre\"", "model = \"stribeck\"")
         .replace(&format!("sigma0 = {sigma0:?}\n"), "smoothing = 0.001\n")
-        .replace(&format!("sigma1 = {:?}\n", 2.0 * (sigma0 * 0.135f64).sqrt()), "");
+        .replace(
+            &format!("sigma1 = {:?}\n", 2.0 * (sigma0 * 0.135f64).sqrt()),
+            "",
+        );
     // (F_s tanh(v/v_ε) = τ at v = v_ε atanh(τ/F_s) ≈ 3.5e-4 rad/s), where LuGre has stopped
     let creep = run(&tanh);
     let creep_last = *col(&creep, "theta1").last().unwrap();
@@ -111,10 +118,7 @@ fn the_joint_breaks_away_when_the_torque_reaches_static_friction() {
     let traj = run(&one_link(sigma0, &[0.0, 4.0], &[0.0, 2.0], 4.0));
     let (t, rate) = (col(&traj, "t"), col(&traj, "theta1_dot"));
     // breakaway: the first sample where θ̇ exceeds the Stribeck velocity
-    let k = rate
-        .iter()
-        .position(|&v| v > 0.01)
-        .expect("it breaks away");
+    let k = rate.iter().position(|&v| v > 0.01).expect("it breaks away");
     let torque = 0.5 * t[k];
     assert!(
         (torque - 1.5).abs() < 0.05 * 1.5,
@@ -201,7 +205,10 @@ fn the_energy_balance_holds_with_lugre_friction() {
     let work = col(&traj, "work_drive");
     let scale = work.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let worst = residual.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(worst < 1e-6 * scale, "residual {worst} J for works of {scale} J");
+    assert!(
+        worst < 1e-6 * scale,
+        "residual {worst} J for works of {scale} J"
+    );
     assert!(*col(&traj, "friction_dissipation").last().unwrap() > 0.0);
 }
 
@@ -209,8 +216,8 @@ fn the_energy_balance_holds_with_lugre_friction() {
 fn the_tangent_linear_model_is_the_sticking_joint() {
     // at rest LuGre is a spring σ₀ and a damper σ₁ + σ₂: one mode at √(σ₀/I_O)/2π
     let sigma0 = 1e4;
-    let model = spacearm::load_str(&one_link(sigma0, &[0.0, 1.0], &[0.0, 0.0], 1.0), "l.toml")
-        .unwrap();
+    let model =
+        spacearm::load_str(&one_link(sigma0, &[0.0, 1.0], &[0.0, 0.0], 1.0), "l.toml").unwrap();
     let lin = spacearm::linearize::linearize(
         &model,
         spacearm::linearize::Linearization::Tangent,
@@ -223,7 +230,10 @@ fn the_tangent_linear_model_is_the_sticking_joint() {
     let modes = spacearm::modes::analyze(&lin).modes;
     let f = modes[0].frequency_hz;
     let expected = (sigma0 / inertia).sqrt() / (2.0 * std::f64::consts::PI);
-    assert!((f - expected).abs() < 1e-9 * expected, "{f} Hz vs {expected}");
+    assert!(
+        (f - expected).abs() < 1e-9 * expected,
+        "{f} Hz vs {expected}"
+    );
     // the sliding rules have no bristle spring
     let viscous = spacearm::linearize::linearize(
         &model,
@@ -239,8 +249,16 @@ fn the_tangent_linear_model_is_the_sticking_joint() {
 fn lugre_keys_are_checked_with_their_paths() {
     let good = one_link(1e4, &[0.0, 1.0], &[0.0, 0.0], 1.0);
     for (from, to, key) in [
-        ("sigma0 = 10000.0", "sigma0 = 0.0", "joint[0].friction.sigma0"),
-        ("coulomb = 1.0", "coulomb = 0.0", "joint[0].friction.coulomb"),
+        (
+            "sigma0 = 10000.0",
+            "sigma0 = 0.0",
+            "joint[0].friction.sigma0",
+        ),
+        (
+            "coulomb = 1.0",
+            "coulomb = 0.0",
+            "joint[0].friction.coulomb",
+        ),
         (
             "static_friction = 1.5",
             "static_friction = 0.5",
@@ -251,7 +269,11 @@ fn lugre_keys_are_checked_with_their_paths() {
             "stribeck_velocity = -1.0",
             "joint[0].friction.stribeck_velocity",
         ),
-        ("coulomb = 1.0", "coulomb = 1.0\nsmoothing = 0.1", "joint[0].friction.smoothing"),
+        (
+            "coulomb = 1.0",
+            "coulomb = 1.0\nsmoothing = 0.1",
+            "joint[0].friction.smoothing",
+        ),
     ] {
         let text = good.replace(from, to);
         assert_ne!(text, good, "{from}");

@@ -98,14 +98,15 @@ fn a_linear_two_mass_joint_follows_its_exact_solution() {
 
 #[test]
 fn the_drive_turns_the_motor_and_the_link_follows_through_the_spring() {
-    let text = linear_case(
-        "[joint.drive]\nmodel = \"pd\"\nkp = 20.0\nkd = 2.0\ntarget = 0.5\n",
-    )
-    .replace("duration = 2.0", "duration = 20.0");
+    let text = linear_case("[joint.drive]\nmodel = \"pd\"\nkp = 20.0\nkd = 2.0\ntarget = 0.5\n")
+        .replace("duration = 2.0", "duration = 20.0");
     let traj = run(&text);
     let last = col(&traj, "t").len() - 1;
     let (th, thm) = (col(&traj, "theta1")[last], col(&traj, "theta_m1")[last]);
-    assert!((thm - 0.5).abs() < 1e-6 && (th - 0.5).abs() < 1e-6, "θ = {th}, θ_m = {thm}");
+    assert!(
+        (thm - 0.5).abs() < 1e-6 && (th - 0.5).abs() < 1e-6,
+        "θ = {th}, θ_m = {thm}"
+    );
     // the drive's torque is kp(θ* − θ_m) + kd(0 − θ̇_m), on the motor: the column shows it
     let (tau, rate_m) = (col(&traj, "tau_drive1"), col(&traj, "theta_m1_dot"));
     let thm_all = col(&traj, "theta_m1");
@@ -187,7 +188,11 @@ fn the_linear_model_has_the_two_mass_modes() {
     let k = 40.0;
     let expected = (k * (1.0 / I_O + 1.0 / 0.05)).sqrt() / (2.0 * std::f64::consts::PI);
     assert_eq!(modes.len(), 2);
-    assert!(modes[0].frequency_hz.abs() < 1e-6, "{}", modes[0].frequency_hz);
+    assert!(
+        modes[0].frequency_hz.abs() < 1e-6,
+        "{}",
+        modes[0].frequency_hz
+    );
     assert!(
         (modes[1].frequency_hz - expected).abs() < 1e-9 * expected,
         "{} Hz vs {expected}",
@@ -227,7 +232,11 @@ fn motor_keys_are_checked_with_their_paths() {
     let good = linear_case("");
     for (from, to, key) in [
         ("inertia = 0.05", "inertia = 0.0", "joint[0].motor.inertia"),
-        ("viscous = 0.1", "viscous = -0.1", "joint[0].motor.friction.viscous"),
+        (
+            "viscous = 0.1",
+            "viscous = -0.1",
+            "joint[0].motor.friction.viscous",
+        ),
         (
             "motor_angles = [-0.05]",
             "motor_angles = [-0.05, 0.0]",

@@ -211,9 +211,12 @@ fn an_output_computes_only_the_stages_its_columns_need() {
             .needs(),
         Stage::Displacement
     );
-    assert_eq!(spacearm::Output::Full
+    assert_eq!(
+        spacearm::Output::Full
             .selection(&spacearm::Model::paper_arm(1.0))
-            .needs(), Stage::Energy);
+            .needs(),
+        Stage::Energy
+    );
     let angles = spacearm::columns::Selection::named(3, &["t", "theta{i}"]);
     assert_eq!(
         (angles.needs(), angles.names()),

@@ -81,7 +81,12 @@ pub fn linearize(
     let (kp, kd) = fb.attitude.map_or((0.0, 0.0), |a| (a.kp, a.kd));
     let k_full: Vec<f64> = [0.0, 0.0, kp]
         .into_iter()
-        .chain(model.joints.iter().map(|j| crate::linearize::joint_stiffness(j, rule)))
+        .chain(
+            model
+                .joints
+                .iter()
+                .map(|j| crate::linearize::joint_stiffness(j, rule)),
+        )
         .collect();
     let c_full: Vec<f64> = [0.0, 0.0, kd]
         .into_iter()

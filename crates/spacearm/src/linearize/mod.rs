@@ -336,7 +336,9 @@ pub struct RigidMode {
 /// The stiffness (N·m/rad) of `joint` (without a motor) in the linear model by `rule`: its
 /// spring's k plus its PD drive's k_p plus LuGre's σ₀ under `tangent`.
 pub fn joint_stiffness(joint: &crate::Joint, rule: Linearization) -> f64 {
-    joint.stiffness + joint.drive.as_ref().map_or(0.0, |d| d.gains().0) + rule.stiffness(&joint.friction)
+    joint.stiffness
+        + joint.drive.as_ref().map_or(0.0, |d| d.gains().0)
+        + rule.stiffness(&joint.friction)
 }
 
 /// The links of the chosen arm (targets merged for [`Attached::Captured`]).
@@ -434,12 +436,15 @@ pub fn linearize(
     let rest = rest_angles(model);
     let mut d = rest_data(model, &links, &rest);
     // the coordinates: θ, then the motor angles θ_m of the joints with a motor
-    let motors: Vec<usize> = (0..n).filter(|&i| model.joints[i].motor.is_some()).collect();
+    let motors: Vec<usize> = (0..n)
+        .filter(|&i| model.joints[i].motor.is_some())
+        .collect();
     let nc = n + motors.len();
     let (mass, stiffness, damping) = second_order(model, rule, &d.mass_matrix, &motors);
     let g_links = input_forces(model, &mut d);
     let mut g = DMatrix::zeros(nc, Input::ALL.len());
-    g.view_mut((0, 0), (n, Input::ALL.len())).copy_from(&g_links);
+    g.view_mut((0, 0), (n, Input::ALL.len()))
+        .copy_from(&g_links);
     // M⁻¹ [K, C, G] by Cholesky
     let chol = mass
         .clone()

@@ -12,8 +12,8 @@ use crate::model::{Analysis, Capture, Joint, Link, Model, OutputSettings, Solver
 
 use super::spec::{
     AnalysisSpec, AttitudeSpec, BaseSpec, CaptureSpec, DisturbanceSpec, DriveSpec, FrictionSpec,
-    InitialSpec, JointSpec, LinkSpec, LoadSpec, LoadTableSpec, MotionSpec, MotionTableSpec, MotorSpec,
-    OutputSpec, ProfileSpec, RotationSpec, Scenario, SolverSpec,
+    InitialSpec, JointSpec, LinkSpec, LoadSpec, LoadTableSpec, MotionSpec, MotionTableSpec,
+    MotorSpec, OutputSpec, ProfileSpec, RotationSpec, Scenario, SolverSpec,
 };
 
 impl Model {
