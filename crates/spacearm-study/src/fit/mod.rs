@@ -314,8 +314,8 @@ impl Problem {
 
         // the signals
         let n = model.n();
-        let all = spacearm::Output::Full.selection(&model).names();
-        let ender = spacearm::Output::Ender.selection(&model).names();
+        let all = spacearm::Output::Full.selection(model).names();
+        let ender = spacearm::Output::Ender.selection(model).names();
         let (times, signals) = match &spec.data {
             None => {
                 if let Some(s) = spec.signals.as_ref().and_then(|s| s.first()) {
