@@ -92,3 +92,57 @@ fn the_stiff_joints_run_with_the_implicit_method() {
     let k = t.iter().position(|&x| (x - 1.0).abs() < 1e-12).unwrap();
     assert!((dy[k] - 0.1125e-3).abs() < 0.001e-3, "{}", dy[k]);
 }
+
+#[test]
+fn the_lugre_arm_sticks_off_its_rest_position() {
+    let sim = run("lugre-arm");
+    let tr = &sim.trajectory;
+    let t = col(tr, "t");
+    for j in ["1", "2"] {
+        let (theta, rate) = (
+            col(tr, &format!("theta{j}")),
+            col(tr, &format!("theta{j}_dot")),
+        );
+        // measured: stopped (|θ̇| ≤ 1e-4 rad/s for good) from 0.41 s, 0.44 and 0.57 mrad off rest
+        let moving = rate.iter().rposition(|v| v.abs() > 1e-4).unwrap();
+        assert!(t[moving] < 0.5, "joint {j} moves until {} s", t[moving]);
+        let last = *theta.last().unwrap();
+        assert!(last.abs() > 1e-4, "joint {j}: θ = {last}");
+        // held by the bristles: the spring's torque is below the static friction
+        assert!(250.0 * last.abs() < 0.6);
+        assert!(theta[moving..].iter().all(|&x| (x - last).abs() < 1e-6));
+    }
+    // the same answer from the explicit method
+    let path = format!(
+        "{}/../../scenarios/examples/lugre-arm.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut implicit = load(&path).unwrap();
+    implicit.solver.rtol = 1e-10;
+    let mut explicit = implicit.clone();
+    explicit.solver.method = spacearm::Method::Dop853;
+    let (a, b) = (simulate(&implicit).unwrap(), simulate(&explicit).unwrap());
+    for c in ["ender_dx", "ender_dy"] {
+        let worst = col(&a.trajectory, c)
+            .iter()
+            .zip(col(&b.trajectory, c))
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(worst < 1e-8, "{c}: RADAU5 and DOP853 differ by {worst} m");
+    }
+}
+
+#[test]
+fn the_two_mass_slew_reaches_90_degrees_through_the_springs() {
+    let sim = run("two-mass-slew");
+    let tr = &sim.trajectory;
+    let (theta1, motor1) = (col(tr, "theta1"), col(tr, "theta_m1"));
+    let ninety = std::f64::consts::FRAC_PI_2;
+    assert!((theta1[theta1.len() - 1] - ninety).abs() < 1e-6);
+    assert!((motor1[motor1.len() - 1] - ninety).abs() < 1e-6);
+    // the link overshoots more than its motor (measured 92.27° against 91.71°)
+    let peak = |x: &[f64]| x.iter().fold(f64::MIN, |m, &v| m.max(v)).to_degrees();
+    assert!((peak(theta1) - 92.27).abs() < 0.05, "{}", peak(theta1));
+    assert!((peak(motor1) - 91.71).abs() < 0.05, "{}", peak(motor1));
+    assert!(max_abs(col(tr, "tau_drive1")) <= 2.5);
+    assert!(max_abs(col(tr, "energy_residual")) < 1e-9);
+}

@@ -1,5 +1,6 @@
 //! Work-precision of the implicit RADAU5 against DOP853 on a non-stiff case (the paper's E1-I1)
-//! and a stiff one (`scenarios/examples/stiff-joints.toml`), as CSV.
+//! and two stiff ones (`scenarios/examples/stiff-joints.toml`, and the LuGre friction of
+//! `scenarios/examples/lugre-arm.toml` with its bristle stiffness σ₀ = 1e4 N·m/rad), as CSV.
 //!
 //! ```text
 //! cargo run --release -p spacearm-bench --bin stiff_work_precision [-- --repeats N]
@@ -13,7 +14,8 @@
 //!
 //! `error_m` is the largest ender-displacement error over the whole run against the case's
 //! reference (E1-I1: DOP853 at rtol 1e-13 with steps ≤ 1e-4 s, `spacearm_bench::reference`;
-//! stiff joints: RADAU5 at rtol 1e-12, checked in `tests/stiff.rs` against DOP853), `rhs_evals`
+//! stiff joints: RADAU5 at rtol 1e-12, checked in `tests/stiff.rs` against DOP853; LuGre:
+//! RADAU5 at rtol 1e-12, checked in `tests/examples.rs` against DOP853), `rhs_evals`
 //! the right-hand-side evaluations (RADAU5's finite-difference Jacobians included), `time_s`
 //! the median wall time of `N` runs (default 5). A setting that fails is reported on stderr.
 
@@ -55,9 +57,13 @@ fn main() -> ExitCode {
     let stiff = example("stiff-joints");
     let stiff_reference = spacearm::simulate(&bench::with_tolerance(&stiff, Method::Radau5, 1e-12))
         .expect("the stiff reference run succeeds");
+    let lugre = example("lugre-arm");
+    let lugre_reference = spacearm::simulate(&bench::with_tolerance(&lugre, Method::Radau5, 1e-12))
+        .expect("the LuGre reference run succeeds");
     let cases = [
         ("E1-I1", bench::reference(&paper), paper),
         ("stiff-joints", stiff_reference, stiff),
+        ("lugre-arm", lugre_reference, lugre),
     ];
     println!("case,method,rtol,error_m,rhs_evals,steps,time_s");
     for (name, reference, model) in &cases {
