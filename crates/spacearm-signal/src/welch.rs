@@ -46,15 +46,17 @@ pub struct PowerSpectralDensity {
     pub psd: Vec<f64>,
     /// Number of segments averaged, K.
     pub segments: usize,
+    /// Sample rate fs of the signal, in Hz.
+    pub sample_rate_hz: f64,
+    /// FFT length nfft (≥ L); with `sample_rate_hz` it gives the bin width even when there is
+    /// only one bin (nfft = 1), which the frequency axis alone cannot.
+    pub nfft: usize,
 }
 
 impl PowerSpectralDensity {
-    /// Bin width df = fs/nfft, in Hz (0 for a one-bin estimate).
+    /// Bin width df = fs/nfft, in Hz (fs for a one-point transform, nfft = 1).
     pub fn bin_width_hz(&self) -> f64 {
-        match self.frequencies_hz.as_slice() {
-            [f0, f1, ..] => f1 - f0,
-            _ => 0.0,
-        }
+        self.sample_rate_hz / self.nfft as f64
     }
 
     /// Σ_k S_k · df, in unit²: the mean square of the (detrended) signal that the estimate
@@ -141,5 +143,7 @@ pub fn welch(
         frequencies_hz: one_sided_frequencies(nfft, fs),
         psd,
         segments: plan.count,
+        sample_rate_hz: fs,
+        nfft,
     })
 }

@@ -113,6 +113,39 @@ fn welch_parseval_on_white_noise_gives_the_variance() {
     );
 }
 
+/// The proptest's shrunk failure (seed 1, n 8, L = 1, pad 0): a one-point transform has one
+/// bin, and the bin width used to be read off the frequency axis as f₁ − f₀, which is 0 when
+/// there is no f₁, so Σ S·df was 0 instead of the mean square (1.4569 here). Every window is
+/// [1] at L = 1; constant detrending leaves exactly zero. Also pads 1 and 2 (two bins).
+#[test]
+fn welch_parseval_holds_for_one_sample_segments_and_a_one_point_transform() {
+    let x = XorShift64::new(1).noise(8);
+    for window in Window::ALL {
+        for detrend in [Detrend::None, Detrend::Constant] {
+            for nfft in [1, 2, 3] {
+                let options = WelchOptions {
+                    window,
+                    segment_len: 1,
+                    overlap: 0,
+                    nfft: Some(nfft),
+                    detrend,
+                };
+                let psd = welch(&x, 10.0, &options).unwrap();
+                assert_eq!(psd.bin_width_hz(), 10.0 / nfft as f64);
+                let want = weighted_mean_square(&x, &options);
+                if detrend == Detrend::None {
+                    assert!(want > 1.0, "{want}");
+                }
+                let got = psd.total_power();
+                assert!(
+                    (got - want).abs() <= 1e-14 * want,
+                    "{window:?} {detrend:?} nfft {nfft}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
