@@ -324,6 +324,65 @@ fn frf_out_writes_the_csv_and_the_bode_diagram() {
     }
 }
 
+/// An input that cannot reach the output: on E1-I1's arm, straight along x at rest, a base
+/// acceleration along x pushes every link along its own length, so H = 0 exactly. The zero
+/// response is written and drawn (it used to fail with "no finite data point", exit 1).
+#[test]
+fn frf_writes_and_draws_a_response_that_is_zero_at_every_frequency() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frf");
+    let args = [
+        "frf",
+        &paper("E1-I1"),
+        "--input",
+        "base.acceleration_x",
+        "--output",
+        "theta1",
+        "--points",
+        "20",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("H = 0 at every frequency: base.acceleration_x does not reach theta1"),
+        "{}",
+        stderr(&o)
+    );
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in ["magnitude", "phase_deg", "real", "imag"] {
+        let col = v[key].as_array().unwrap();
+        assert_eq!(col.len(), 20, "{key}");
+        assert!(
+            col.iter().all(|x| x.as_f64() == Some(0.0)),
+            "{key}: {col:?}"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("frf.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 21);
+    for f in ["bode.png", "bode.svg"] {
+        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("bode.svg")).unwrap();
+    assert!(svg.contains("at every frequency"), "the note is drawn");
+    // a response that reaches the output prints no such note
+    let o = run(&[
+        "frf",
+        &paper("E1-I1"),
+        "--input",
+        "base.acceleration_y",
+        "--output",
+        "theta1",
+    ]);
+    assert!(
+        o.status.success() && !stderr(&o).contains("H = 0"),
+        "{}",
+        stderr(&o)
+    );
+}
+
 #[test]
 fn frf_peaks_at_the_damped_frequency_of_a_lightly_damped_arm() {
     let dir = tempfile::tempdir().unwrap();

@@ -29,6 +29,8 @@ struct Bode<'s> {
     x_range: (f64, f64),
     mag_range: (f64, f64),
     phase_range: (f64, f64),
+    /// Written across the empty magnitude panel when no |H| is drawable (a zero response).
+    magnitude_note: Option<&'static str>,
     /// Visible markers, sorted by frequency.
     markers: Vec<&'s Marker>,
 }
@@ -77,6 +79,7 @@ impl Figure for Bode<'_> {
                 Scale::Log10,
                 self.magnitude_label,
                 band_bottom,
+                self.magnitude_note,
             ),
             (
                 &lower,
@@ -85,9 +88,10 @@ impl Figure for Bode<'_> {
                 Scale::Linear,
                 "Phase (°)",
                 4,
+                None,
             ),
         ];
-        for (area, runs, y_range, scale, y_title, margin_top) in panels {
+        for (area, runs, y_range, scale, y_title, margin_top, note) in panels {
             let x = AxisData {
                 range: self.x_range,
                 scale: Scale::Log10,
@@ -119,6 +123,9 @@ impl Figure for Bode<'_> {
             for run in runs.iter() {
                 framed.line(run, line)?;
             }
+            if let Some(note) = note {
+                framed.note(note, &theme)?;
+            }
             framed.frame()?;
         }
         Ok(())
@@ -129,11 +136,13 @@ impl Figure for Bode<'_> {
 /// log axis) above its phase in degrees, against frequency on a shared log axis, with each
 /// marker a dashed vertical line in both panels and its label listed under the title.
 ///
-/// Frequencies ≤ 0 and magnitudes ≤ 0 are skipped (no logarithm).
+/// Frequencies ≤ 0 and magnitudes ≤ 0 are skipped (no logarithm). When no magnitude is left
+/// (a response that is zero at every frequency), the magnitude panel shows empty axes from
+/// 0.1 to 10 and "|H| = 0 (or not finite) at every frequency", and the phase is drawn.
 ///
 /// # Errors
 /// [`PlotError::LengthMismatch`] if the slices differ in length, [`PlotError::NoFiniteData`]
-/// when no point is drawable, and the output errors.
+/// when no phase point is drawable, and the output errors.
 pub fn bode(
     path: &Path,
     title: &str,
@@ -161,9 +170,19 @@ pub fn bode(
     let lm: Vec<f64> = magnitude.iter().map(|&m| log(m)).collect();
     let magnitude_runs = finite_runs(&lf, &lm);
     let phase_runs = finite_runs(&lf, phase_deg);
-    let x = finite_range(magnitude_runs.iter().flatten().map(|p| p.0)).ok_or_else(no_data)?;
+    // the frequencies of the magnitude's points, or of the phase's for a zero response
+    let x = finite_range(magnitude_runs.iter().flatten().map(|p| p.0))
+        .or_else(|| finite_range(phase_runs.iter().flatten().map(|p| p.0)))
+        .ok_or_else(no_data)?;
     let x_range = if x.1 > x.0 { x } else { padded(x, 0.0, 0.0) };
-    let mag = finite_range(magnitude_runs.iter().flatten().map(|p| p.1)).ok_or_else(no_data)?;
+    let mag = finite_range(magnitude_runs.iter().flatten().map(|p| p.1));
+    let (mag_range, magnitude_note) = match mag {
+        Some(mag) => (padded(mag, 0.05, 0.05), None),
+        None => (
+            (-1.0, 1.0),
+            Some("|H| = 0 (or not finite) at every frequency"),
+        ),
+    };
     let phase = finite_range(phase_runs.iter().flatten().map(|p| p.1)).ok_or_else(no_data)?;
     let mut visible: Vec<&Marker> = markers
         .iter()
@@ -180,7 +199,8 @@ pub fn bode(
         magnitude: magnitude_runs,
         phase: phase_runs,
         x_range,
-        mag_range: padded(mag, 0.05, 0.05),
+        mag_range,
+        magnitude_note,
         phase_range: padded(phase, 0.05, 0.05),
         markers: visible,
     };

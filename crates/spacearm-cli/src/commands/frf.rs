@@ -68,6 +68,14 @@ pub fn frf(args: &FrfArgs) -> CliResult<()> {
     let analysis = analyze(&lin);
     let freqs = frequencies(args, &analysis)?;
     let h = lin.frequency_response(input, row, &freqs);
+    if h.iter().all(|z| z.re == 0.0 && z.im == 0.0) {
+        super::note(&format!(
+            "note: H = 0 at every frequency: {} does not reach {} in the linear model \
+             (phase written as 0)",
+            input.name(),
+            args.output
+        ));
+    }
     let phase = unwrapped_phase_deg(&h);
     let json = FrfJson {
         input: input.name(),
@@ -129,7 +137,12 @@ fn frequencies(args: &FrfArgs, analysis: &ModalAnalysis) -> CliResult<Vec<f64>> 
 fn unwrapped_phase_deg(h: &[nalgebra::Complex<f64>]) -> Vec<f64> {
     let mut out: Vec<f64> = Vec::with_capacity(h.len());
     for z in h {
-        let mut p = z.im.atan2(z.re).to_degrees();
+        // arg 0 is taken as 0 (atan2 of signed zeros would give ±180°)
+        let mut p = if z.re == 0.0 && z.im == 0.0 {
+            0.0
+        } else {
+            z.im.atan2(z.re).to_degrees()
+        };
         if let Some(&prev) = out.last() {
             p += 360.0 * ((prev - p) / 360.0).round();
         }
