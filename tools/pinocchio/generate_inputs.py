@@ -162,6 +162,66 @@ def prescribed_base(sc, t):
 
 
 # --------------------------------------------------------------------------
+# Joint states: two-mass joints (Spong) and LuGre bristles (from the scenario format)
+# --------------------------------------------------------------------------
+
+
+def friction_law(fr, v, z=0.0):
+    """(f, ż): the friction torque magnitude of any `[joint.friction]` law at rate v (the joint
+    feels −f), and LuGre's bristle rate (0 for the laws without a state)."""
+    model = fr.get("model", "stribeck-tanh")
+    if model == "stribeck-tanh":
+        return ref.friction_force(fr, v), 0.0
+    if model == "none":
+        return 0.0, 0.0
+    if model == "viscous-coulomb":
+        return fr.get("viscous", 0.0) * v + fr.get("coulomb", 0.0) * math.tanh(v / fr.get("smoothing", 1e-3)), 0.0
+    assert model == "lugre", model
+    fc, fs, vs = fr["coulomb"], fr["static_friction"], fr["stribeck_velocity"]
+    g = fc + (fs - fc) * math.exp(-((v / vs) ** 2))
+    zdot = v - fr["sigma0"] * abs(v) * z / g
+    return fr["sigma0"] * z + fr.get("sigma1", 0.0) * zdot + fr.get("viscous", 0.0) * v, zdot
+
+
+def has_states(sc):
+    return any(j.get("motor") is not None or j["friction"].get("model") == "lugre" for j in sc["joints"])
+
+
+def split_states(sc, x):
+    """The joint states (θ_m, θ̇_m, z) from the extra part x of the state vector (3N entries;
+    θ_m = rest_angle, θ̇_m = 0 at a joint without a motor; z = 0 without LuGre)."""
+    n = len(sc["joints"])
+    if len(x) == 0:
+        return np.array([float(j["rest_angle"]) for j in sc["joints"]]), np.zeros(n), np.zeros(n)
+    return x[:n], x[n : 2 * n], x[2 * n : 3 * n]
+
+
+def joint_forces(sc, t, inside, theta, theta_dot, x):
+    """(τ on the links, d/dt of x, τ_drive, τ_motor_friction): springs k(θ_m − θ) (θ_m the
+    rest angle without a motor), the link friction, a drive on the link or on the motor
+    (reading θ_m, θ̇_m), and J_m θ̈_m = τ_drive − k(θ_m − θ) − f_m(θ̇_m)."""
+    th_m, thd_m, z = split_states(sc, x)
+    n = len(sc["joints"])
+    tau, drive, motor_fric = np.zeros(n), np.zeros(n), np.zeros(n)
+    dx = np.zeros(3 * n) if len(x) else np.zeros(0)
+    for i, j in enumerate(sc["joints"]):
+        k = float(j["stiffness"])
+        f, zdot = friction_law(j["friction"], theta_dot[i], z[i])
+        m = j.get("motor")
+        reads = (th_m[i], thd_m[i]) if m is not None else (theta[i], theta_dot[i])
+        drive[i] = drive_torque(j.get("drive"), t, inside, *reads)
+        tau[i] = k * (th_m[i] - theta[i]) - f + (0.0 if m is not None else drive[i])
+        if len(x):
+            dx[2 * n + i] = zdot
+        if m is not None:
+            fm = friction_law(m["friction"], thd_m[i])[0] if m.get("friction") is not None else 0.0
+            motor_fric[i] = -fm
+            dx[i] = thd_m[i]
+            dx[n + i] = (drive[i] - k * (th_m[i] - theta[i]) - fm) / float(m["inertia"])
+    return tau, dx, drive, motor_fric
+
+
+# --------------------------------------------------------------------------
 # Tables as CSV text, and scenarios as TOML text, both read back
 # --------------------------------------------------------------------------
 
@@ -208,7 +268,8 @@ def load_scenario(text, tables):
     """Parse the TOML text and its table files (what is simulated is exactly what is written)."""
     sc = tomllib.loads(text)
     joints = [{**j, "drive": read_drive(j.get("drive"))} for j in sc["joint"]]
-    assert all(j["friction"]["model"] == "stribeck-tanh" for j in joints)
+    assert all(j["friction"]["model"] in ("stribeck-tanh", "lugre") for j in joints)
+    assert all(j["friction"]["model"] != "lugre" or "motor" not in j for j in joints)
     loads = []
     for ld in sc.get("load", []):
         ld = dict(ld)
@@ -222,6 +283,7 @@ def load_scenario(text, tables):
         "links": sc["link"], "joints": joints,
         "theta": np.array(sc["initial"]["angles"], dtype=float),
         "theta_dot": np.array(sc["initial"]["rates"], dtype=float),
+        "initial": sc["initial"],
         "loads": loads, "captures": sorted(sc.get("capture", []), key=lambda c: c["time"]),
         "motion": None if motion is None else Motion(parse_csv(tables[motion["file"]])),
         "free": bool(base.get("free", False)),
@@ -243,17 +305,19 @@ def load_scenario(text, tables):
 # --------------------------------------------------------------------------
 
 
-def arm_torques(sc, t, inside, theta, theta_dot):
-    """Springs, friction and drives on the joints."""
+def arm_torques(sc, t, inside, theta, theta_dot, x=()):
+    """Springs, friction and drives on the joints (x: the joint states, empty without any)."""
     j = sc["joints"]
+    if len(x) or has_states(sc):
+        return joint_forces(sc, t, inside, theta, theta_dot, x)[0]
     return ref.tau_spring(j, theta) + ref.tau_friction(j, theta_dot) + drive_torques(j, t, inside, theta, theta_dot)
 
 
-def prescribed_qdd(sc, arm, t, inside, theta, theta_dot, check=False):
+def prescribed_qdd(sc, arm, t, inside, theta, theta_dot, check=False, x=()):
     b = prescribed_base(sc, t)
     f, mz = load_sum(sc["loads"], t, inside)
     mass, bias = arm.dynamics(b["angle"], b["rate"], b["alpha"], b["acceleration"], theta, theta_dot)
-    tau = arm_torques(sc, t, inside, theta, theta_dot) + arm.tau_load(b["angle"], theta, f, mz)
+    tau = arm_torques(sc, t, inside, theta, theta_dot, x) + arm.tau_load(b["angle"], theta, f, mz)
     qdd = np.linalg.solve(mass, tau - bias)
     if check:
         aba = arm.aba_qdd(b["angle"], b["rate"], b["alpha"], b["acceleration"], theta, theta_dot, tau)
@@ -267,10 +331,10 @@ def free_forces(sc, t, inside):
     return {"force": f, "moment": mz, "base_force": fb, "base_moment": mb}
 
 
-def free_qdd(sc, arm, t, inside, q, v, check=False):
+def free_qdd(sc, arm, t, inside, q, v, check=False, x=()):
     forces = free_forces(sc, t, inside)
     tau = arm.tau_external(q, v, forces)
-    tau[3:] += arm_torques(sc, t, inside, q[3:], v[3:])
+    tau[3:] += arm_torques(sc, t, inside, q[3:], v[3:], x)
     qdd = np.linalg.solve(arm.mass_matrix(q), tau - arm.bias(q, v))
     if check:
         ref.check_close("free qdd vs aba", qdd, arm.aba(q, v, tau), rtol=1e-9)
@@ -515,6 +579,27 @@ def captured_by(sc, t):
     return [c for c in sc["captures"] if c["time"] <= t + EPS]
 
 
+def initial_states(sc):
+    """x(0) = (θ_m, θ̇_m, z) of a scenario with joint states (empty without)."""
+    if not has_states(sc):
+        return np.zeros(0)
+    ini, js = sc["initial"], sc["joints"]
+    motor = [j.get("motor") is not None for j in js]
+    th_m = [a if m else float(j["rest_angle"]) for a, m, j in zip(ini.get("motor_angles", sc["theta"]), motor, js)]
+    thd_m = [r if m else 0.0 for r, m in zip(ini.get("motor_rates", sc["theta_dot"]), motor)]
+    z = [b if j["friction"]["model"] == "lugre" else 0.0 for b, j in zip(ini.get("bristle", [0.0] * len(js)), js)]
+    return np.array(th_m + thd_m + z, dtype=float)
+
+
+def power_and_states(sc, t, inside, theta, theta_dot, x):
+    """(the drives' power, ẋ): θ̇ᵀτ_drive, with a motor's rate for a drive on a motor."""
+    if not len(x):
+        return drive_power(sc, t, inside, theta, theta_dot), np.zeros(0)
+    _, dx, drive, _ = joint_forces(sc, t, inside, theta, theta_dot, x)
+    rates = [x[len(theta) + i] if j.get("motor") is not None else theta_dot[i] for i, j in enumerate(sc["joints"])]
+    return float(np.dot(rates, drive)), dx
+
+
 def simulate(sc):
     """Integrate piecewise between events; (t, y) at t = k/output_rate. y = (θ, θ̇, W) for a
     prescribed base, (q, q̇, W) in Pinocchio's coordinates for a free one, with
@@ -530,7 +615,8 @@ def simulate(sc):
     else:
         y = np.concatenate((sc["theta"], sc["theta_dot"]))
     dof = len(y) // 2
-    y = np.append(y, 0.0)
+    nx = len(initial_states(sc))
+    y = np.concatenate((y, initial_states(sc), [0.0]))
     ts, ys = [], []
     segs = segments(sc)
     for idx, (ta, tb) in enumerate(segs):
@@ -543,16 +629,16 @@ def simulate(sc):
             arm = free.FreeArm(sc["links"], sc["base"], captured_by(sc, ta))
 
             def rhs(t, yy, arm=arm, inside=inside):
-                q, v = yy[:dof], yy[dof : 2 * dof]
-                power = drive_power(sc, t, inside, q[3:], v[3:])
-                return np.concatenate((v, free_qdd(sc, arm, t, inside, q, v)[0], [power]))
+                q, v, x = yy[:dof], yy[dof : 2 * dof], yy[2 * dof : 2 * dof + nx]
+                power, dx = power_and_states(sc, t, inside, q[3:], v[3:], x)
+                return np.concatenate((v, free_qdd(sc, arm, t, inside, q, v, x=x)[0], dx, [power]))
         else:
             arm = ref.Arm(sc["links"], captured_by(sc, ta))
 
             def rhs(t, yy, arm=arm, inside=inside):
-                th, thd = yy[:n], yy[n : 2 * n]
-                power = drive_power(sc, t, inside, th, thd)
-                return np.concatenate((thd, prescribed_qdd(sc, arm, t, inside, th, thd)[0], [power]))
+                th, thd, x = yy[:n], yy[n : 2 * n], yy[2 * n : 2 * n + nx]
+                power, dx = power_and_states(sc, t, inside, th, thd, x)
+                return np.concatenate((thd, prescribed_qdd(sc, arm, t, inside, th, thd, x=x)[0], dx, [power]))
 
         last = idx == len(segs) - 1
         mask = (t_out >= ta - EPS) & ((t_out < tb - EPS) | (last & (t_out <= tb + EPS)))
@@ -581,7 +667,16 @@ def trajectory_record(sc_dict):
     rec["theta"] = theta.tolist()
     rec["theta_dot"] = theta_dot.tolist()
     rec["work_drive"] = list(y[:, -1])
-    sat = np.array([saturated(sc["joints"], tk, theta[k], theta_dot[k]) for k, tk in enumerate(t)])
+    xs = y[:, 2 * dof : -1]
+    def reads(k):
+        """What the drives read at sample k: the motor's angle and rate where there is one."""
+        if not has_states(sc):
+            return theta[k], theta_dot[k]
+        th_m, thd_m, _ = split_states(sc, xs[k])
+        motor = np.array([j.get("motor") is not None for j in sc["joints"]])
+        return np.where(motor, th_m, theta[k]), np.where(motor, thd_m, theta_dot[k])
+
+    sat = np.array([saturated(sc["joints"], tk, *reads(k)) for k, tk in enumerate(t)])
     rec["saturated_fraction"] = list(np.mean(sat, axis=0))
     # the output row at each sample: one instant, every source on or off by t itself (a
     # sample at an event belongs to the piece that starts there)
@@ -594,7 +689,7 @@ def trajectory_record(sc_dict):
             q, v = y[k, :dof], y[k, dof : 2 * dof]
             p_o, p_e = arm.frame_position(q, arm.origin), arm.frame_position(q, arm.ender)
             v_o = arm.frame_velocity(q, v, arm.origin)
-            qdd = free_qdd(sc, arm, tk, tk, q, v)[0]
+            qdd = free_qdd(sc, arm, tk, tk, q, v, x=xs[k])[0]
             row.update(base_x=p_o[0], base_y=p_o[1], base_angle=q[2], base_rate=v[2], base_vx=v_o[0],
                        base_vy=v_o[1], ender_x=p_e[0], ender_y=p_e[1])
             theta_ddot = qdd[3:]
@@ -602,13 +697,20 @@ def trajectory_record(sc_dict):
             b = prescribed_base(sc, tk)
             dx, dy = ref.Arm(sc["links"]).ender_displacement(theta[k])
             arm = ref.Arm(sc["links"], captured_by(sc, tk))
-            theta_ddot = prescribed_qdd(sc, arm, tk, tk, theta[k], theta_dot[k])[0]
+            theta_ddot = prescribed_qdd(sc, arm, tk, tk, theta[k], theta_dot[k], x=xs[k])[0]
             row.update(base_x=b["position"][0], base_y=b["position"][1], base_angle=b["angle"], base_rate=b["rate"],
                        base_vx=b["velocity"][0], base_vy=b["velocity"][1], ender_dx=dx, ender_dy=dy)
         for c, x in row.items():
             cols.setdefault(c, []).append(float(x))
         cols.setdefault("theta_ddot", []).append([float(x) for x in theta_ddot])
-        cols.setdefault("tau_drive", []).append(list(drive_torques(sc["joints"], tk, tk, theta[k], theta_dot[k])))
+        if not has_states(sc):
+            cols.setdefault("tau_drive", []).append(list(drive_torques(sc["joints"], tk, tk, theta[k], theta_dot[k])))
+            continue
+        _, _, drive, motor_fric = joint_forces(sc, tk, tk, theta[k], theta_dot[k], xs[k])
+        th_m, thd_m, z = split_states(sc, xs[k])
+        for c, x in (("tau_drive", drive), ("tau_motor_friction", motor_fric), ("theta_m", th_m),
+                     ("theta_m_dot", thd_m), ("bristle", z)):
+            cols.setdefault(c, []).append([float(v) for v in x])
     rec.update(cols)
     return sc, rec
 
@@ -746,7 +848,65 @@ def scenarios():
                     "t": [0.15, 0.45, 0.6, 1.0], "fx": [0.0, -12.0, 20.0, 0.0], "fy": [5.0, 25.0, -10.0, 0.0],
                     "mz": [0.0, -0.4, 0.6, 0.0]})},
                 "capture": [{"time": 0.7, "mass": 0.8, "inertia": 0.01, "offset": 0.05}]})
+    out += state_scenarios(common, small_sat)
     return out
+
+
+def motor(inertia, viscous, coulomb):
+    return {"inertia": inertia, "friction": {"model": "viscous-coulomb", "viscous": viscous, "coulomb": coulomb,
+                                             "smoothing": 0.01}}
+
+
+def lugre(sigma0, sigma1):
+    return {"model": "lugre", "sigma0": sigma0, "sigma1": sigma1, "viscous": 0.1, "coulomb": 0.3,
+            "static_friction": 0.5, "stribeck_velocity": 0.1}
+
+
+def state_scenarios(common, small_sat):
+    """The cases with joint states: two-mass joints (Spong) and LuGre friction."""
+    out = []
+    # 11. two-mass joints on an accelerating base: a saturated quintic PD on motor 1, a torque
+    #     table on motor 2, viscous-coulomb motor friction, motors not at the links at t = 0
+    out.append({**common, "name": "motors-pd-table-2r", "saturates": [0],
+                "base": {"velocity": [0.0, 0.0], "acceleration": [1.0, -2.0]},
+                "initial": {"angles": [0.0, 0.1], "rates": [0.0, 0.0], "motor_angles": [0.05, 0.08],
+                            "motor_rates": [0.3, -0.2]},
+                "joints": [
+                    paper_joint(rest_angle=0.0, motor=motor(0.05, 0.1, 0.05),
+                                drive={"model": "pd", "kp": 400.0, "kd": 30.0, "max_torque": 3.0,
+                                       "profile": {"from": 0.0, "to": 1.0, "start": 0.2, "duration": 0.8}}),
+                    paper_joint(stiffness=120.0, rest_angle=0.0, motor=motor(0.02, 0.05, 0.02),
+                                drive={"model": "table", "times": [0.1, 0.5, 0.9, 1.4], "torques": [0.0, 1.5, -1.0, 0.5]})]})
+    # 12. free base: two-mass joints, a quintic PD on motor 1, a PD hold on motor 2
+    out.append({**common, "name": "free-motors-pd-2r", "base": small_sat,
+                "initial": {"angles": [0.0, 0.0], "rates": [0.0, 0.0], "motor_angles": [0.0, 0.02]},
+                "joints": [
+                    paper_joint(rest_angle=0.0, motor=motor(0.04, 0.2, 0.05),
+                                drive={"model": "pd", "kp": 200.0, "kd": 15.0,
+                                       "profile": {"from": 0.0, "to": 1.0, "start": 0.1, "duration": 1.0}}),
+                    paper_joint(stiffness=150.0, rest_angle=0.0, motor=motor(0.01, 0.05, 0.02),
+                                drive={"model": "pd", "kp": 50.0, "kd": 2.0, "target": 0.0})]})
+    # 13. LuGre on both joints: torque tables that make them slide, stick and slide back
+    out.append({**common, "name": "lugre-stick-slip-2r", "base": {"velocity": [0.0, 0.0], "acceleration": [0.0, 0.0]},
+                "sticks": [0, 1],
+                "initial": {"angles": [0.0, 0.0], "rates": [0.0, 0.0], "bristle": [0.0, 1e-4]},
+                "joints": [
+                    paper_joint(stiffness=0.0, rest_angle=0.0, friction=lugre(1e3, 5.0),
+                                drive={"model": "table", "times": [0.0, 0.25, 0.4, 0.9, 1.1, 1.3, 2.5],
+                                       "torques": [0.0, 1.0, 0.0, 0.0, -1.0, 0.1, 0.1]}),  # ends after the run
+                    paper_joint(stiffness=20.0, rest_angle=0.0, friction=lugre(3e3, 10.0),
+                                drive={"model": "table", "times": [0.0, 0.4, 0.8, 1.2, 2.0],
+                                       "torques": [0.0, 0.8, 0.1, -0.7, 0.0]})]})
+    return out
+
+
+def check_sticking(sc_dict, rec):
+    """The `sticks` joints stand still (|θ̇| < 1e-3) on part of the run and slide on part of it."""
+    rates = np.abs(np.array(rec["theta_dot"]))
+    for i in sc_dict.get("sticks", []):
+        frac = float(np.mean(rates[:, i] < 1e-3))
+        assert 0.1 < frac < 0.9, f"{rec['name']}: joint {i + 1} sticks on {frac:.0%} of the samples"
+        print(f"  joint {i + 1} sticks on {frac:.0%} of the samples")
 
 
 def check_saturation(sc_dict, rec):
@@ -768,6 +928,7 @@ def main():
     for sc_dict in scenarios():
         _, rec = trajectory_record(sc_dict)
         check_saturation(sc_dict, rec)
+        check_sticking(sc_dict, rec)
         fr = ", ".join(f"{f:.0%}" for f in rec["saturated_fraction"])
         print(f"trajectory {rec['name']}: {len(rec['t'])} samples, saturated ({fr})")
         cases.append(rec)

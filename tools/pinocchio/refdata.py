@@ -76,11 +76,21 @@ def toml_arm(sc):
         out += ["", "[[link]]"] + [f"{k} = {fmt(l[k])}" for k in LINK_KEYS]
     for j in sc["joints"]:
         out += ["", "[[joint]]", f"stiffness = {fmt(j['stiffness'])}", f"rest_angle = {fmt(j['rest_angle'])}"]
-        out += ["", "[joint.friction]", 'model = "stribeck-tanh"']
-        out += [f"{k} = {fmt(j['friction'][k])}" for k in FRICTION_KEYS]
+        out += toml_friction("joint.friction", j["friction"])
+        if j.get("motor") is not None:
+            out += ["", "[joint.motor]", f"inertia = {fmt(j['motor']['inertia'])}"]
+            if j["motor"].get("friction") is not None:
+                out += toml_friction("joint.motor.friction", j["motor"]["friction"])
         if j.get("drive") is not None:
             out += toml_drive(j["drive"])
     return out
+
+
+def toml_friction(table, fr):
+    """A friction table: stribeck-tanh (no `model` in the dict) or the dict's `model` and keys."""
+    if "model" not in fr:
+        return ["", f"[{table}]", 'model = "stribeck-tanh"'] + [f"{k} = {fmt(fr[k])}" for k in FRICTION_KEYS]
+    return ["", f"[{table}]", f'model = "{fr["model"]}"'] + [f"{k} = {fmt(x)}" for k, x in fr.items() if k != "model"]
 
 
 def toml_initial(sc):
@@ -89,7 +99,7 @@ def toml_initial(sc):
         "[initial]",
         f"angles = {fmt_vec(sc['initial']['angles'])}",
         f"rates = {fmt_vec(sc['initial']['rates'])}",
-    ]
+    ] + [f"{k} = {fmt_vec(sc['initial'][k])}" for k in ("motor_angles", "motor_rates", "bristle") if k in sc["initial"]]
 
 
 def toml_loads(table, loads):

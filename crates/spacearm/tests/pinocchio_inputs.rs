@@ -181,7 +181,10 @@ fn compare_samples(samples: &[Value], build: &dyn Fn(&Value, &str) -> Model) -> 
 fn compare_trajectory(c: &Value, model: &Model, name: &str) -> (Worst, Worst) {
     let sim = simulate(model).unwrap();
     let tr = &sim.trajectory;
-    let col = |k: &str| tr.column(k).unwrap();
+    let col = |k: &str| {
+        tr.column(k)
+            .unwrap_or_else(|| panic!("{name}: no column {k}"))
+    };
     let t_ref = vecf(&c["t"]);
     assert_eq!(col("t"), t_ref.as_slice(), "{name}: time grid");
     let mut w = Worst::default();
@@ -239,8 +242,38 @@ fn compare_trajectory(c: &Value, model: &Model, name: &str) -> (Worst, Worst) {
         w.add(&|| format!("{name}: ender_dx"), col("ender_dx"), &dx);
         w.add(&|| format!("{name}: ender_dy"), col("ender_dy"), &dy);
     }
+    // the joint states: motor angles and rates, bristles (cases with motors or LuGre)
+    // (the group `motors` is written only with a motor, `bristles` only with LuGre)
+    let text = c["scenario_toml"].as_str().unwrap();
+    let motors = text.contains("[joint.motor]");
+    for key in ["theta_m", "theta_m_dot", "bristle"] {
+        let written = if key == "bristle" {
+            text.contains("model = \"lugre\"")
+        } else {
+            motors
+        };
+        if c.get(key).is_none() || !written {
+            continue;
+        }
+        let reference = matf(&c[key]);
+        for i in 0..model.n() {
+            let column = match key {
+                "theta_m_dot" => format!("theta_m{}_dot", i + 1),
+                _ => format!("{key}{}", i + 1),
+            };
+            let want: Vec<f64> = reference.iter().map(|r| r[i]).collect();
+            w.add(&|| format!("{name}: {column}"), col(&column), &want);
+        }
+    }
     // the output rows: inputs and accelerations at each sample
     let mut rows = Worst::default();
+    if let Some(reference) = c.get("tau_motor_friction").filter(|_| motors) {
+        for (i, r) in (0..model.n()).map(|i| (i, matf(reference))) {
+            let column = format!("tau_motor_friction{}", i + 1);
+            let want: Vec<f64> = r.iter().map(|r| r[i]).collect();
+            rows.add_scaled(&|| format!("{name}: {column}"), col(&column), &want);
+        }
+    }
     let (tau_drive, theta_ddot) = (matf(&c["tau_drive"]), matf(&c["theta_ddot"]));
     for i in 0..model.n() {
         let name_i = |k: &str| k.replace("{i}", &(i + 1).to_string());
@@ -378,7 +411,19 @@ fn single_instants_see_a_mistake_of_one_in_a_million() {
 fn input_trajectories_match_pinocchio_with_scipy_dop853() {
     let data = load("pinocchio_input_trajectories.json");
     let cases = data["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 10);
+    assert_eq!(cases.len(), 13);
+    // two-mass joints on both bases, LuGre friction
+    let text = |c: &Value| c["scenario_toml"].as_str().unwrap().to_string();
+    let count = |p: &dyn Fn(&str) -> bool| cases.iter().filter(|c| p(&text(c))).count();
+    assert_eq!(
+        count(&|t| t.contains("[joint.motor]") && !t.contains("free = true")),
+        1
+    );
+    assert_eq!(
+        count(&|t| t.contains("[joint.motor]") && t.contains("free = true")),
+        1
+    );
+    assert_eq!(count(&|t| t.contains("model = \"lugre\"")), 1);
     // Both integrate at rtol 1e-12; 1e-7 (m, rad, and relative to max(1, |θ̇|) for rates) is the
     // issue's bound, far above either integration error.
     let tol = 1e-7;
@@ -393,8 +438,11 @@ fn input_trajectories_match_pinocchio_with_scipy_dop853() {
             worst.error,
             worst.what
         );
+        // LuGre's rows (θ̈, through σ₀z + σ₁ż) are the states' errors amplified by about
+        // σ₀/M ~ 1e4 (ż = v − σ₀|v|z/g): states at 2e-9 give θ̈ at ~5e-7 of its scale.
+        let rows_tol = if name.starts_with("lugre") { 1e-5 } else { tol };
         assert!(
-            rows.error < tol,
+            rows.error < rows_tol,
             "worst error {:e}: {}",
             rows.error,
             rows.what
@@ -418,6 +466,70 @@ fn trajectories_see_a_mistake_of_one_in_a_million() {
         eprintln!("{name}: {:.1e} ({})", worst.error, worst.what);
         assert!(worst.error > 1e-7, "{name}: {:e}", worst.error);
     }
+}
+
+/// The case with the `key = x` lines of the tables `[section]` scaled to x·(1 + `rel`).
+fn perturbed_in(c: &Value, section: &str, key: &str, rel: f64) -> Value {
+    let mut out = c.clone();
+    let mut inside = false;
+    let text: Vec<String> = c["scenario_toml"]
+        .as_str()
+        .unwrap()
+        .lines()
+        .map(|l| {
+            if l.starts_with('[') {
+                inside = l == format!("[{section}]");
+            }
+            match l.split_once(" = ") {
+                Some((k, x)) if inside && k == key => {
+                    format!("{k} = {}", x.parse::<f64>().unwrap() * (1.0 + rel))
+                }
+                _ => l.to_string(),
+            }
+        })
+        .collect();
+    assert_ne!(text.join("\n") + "\n", c["scenario_toml"].as_str().unwrap());
+    out["scenario_toml"] = Value::from(text.join("\n") + "\n");
+    out
+}
+
+/// 1e-7 in trajectories sees a mistake of 1e-6 in the motors' inertia J_m and in LuGre's σ₀,
+/// σ₁ and F_s.
+#[test]
+fn joint_state_trajectories_see_a_mistake_of_one_in_a_million() {
+    let data = load("pinocchio_input_trajectories.json");
+    let cases = data["cases"].as_array().unwrap();
+    let mut checked = 0;
+    for c in cases {
+        let name = c["name"].as_str().unwrap();
+        let text = c["scenario_toml"].as_str().unwrap();
+        let mut edits = vec![];
+        if text.contains("[joint.motor]") {
+            edits.push(("joint.motor", "inertia"));
+        }
+        if text.contains("model = \"lugre\"") {
+            edits.extend([
+                ("joint.friction", "sigma0"),
+                ("joint.friction", "sigma1"),
+                ("joint.friction", "static_friction"),
+            ]);
+        }
+        for (section, key) in edits {
+            let wrong = perturbed_in(c, section, key, 1e-6);
+            let (worst, _) = compare_trajectory(c, &model_of(&wrong, name), name);
+            eprintln!(
+                "{name} {section}.{key}: {:.1e} ({})",
+                worst.error, worst.what
+            );
+            assert!(
+                worst.error > 1e-7,
+                "{name} {section}.{key}: {:e}",
+                worst.error
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 5);
 }
 
 /// The cases' scenarios and table files written to a folder and read by `spacearm::load` (the
