@@ -501,6 +501,9 @@
     const ctx = p.canvas.getContext("2d"), j = state.frame, g = p.group;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.clearRect(0, 0, p.canvas.width, p.canvas.height);
+    // a plot laid out before the page had its size has an empty still part: nothing to draw
+    // (drawImage of a 0-pixel canvas throws) until the next layout
+    if (!p.off.width || !p.off.height) return;
     ctx.drawImage(p.off, 0, 0);
     const dpr = window.devicePixelRatio || 1;
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
