@@ -8,30 +8,12 @@
 //! column of the translation rows, ẑ × R(θ₀)mount, and M_C = Tᵀ M_O T. These tests need no
 //! Python.
 
+mod common;
+use common::json::{f, load, matf, vecf};
+
 use serde_json::Value;
 use spacearm::free_base::{self, Attitude, FreeBase};
 use spacearm::{Data, Friction, Joint, Link, Model, momentum, scenario, simulate};
-
-fn load(name: &str) -> Value {
-    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn vecf(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
-
-fn matf(v: &Value) -> Vec<Vec<f64>> {
-    v.as_array().unwrap().iter().map(vecf).collect()
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap()
-}
 
 /// The model of one dynamics sample: its arm, joints and free base.
 fn model_of(s: &Value) -> Model {

@@ -3,21 +3,11 @@
 //! The reference data come from `tools/pinocchio/generate_reference.py` (see its README for the
 //! conventions and provenance); these tests need no Python.
 
+mod common;
+use common::json::{load, vecf};
+
 use serde_json::Value;
 use spacearm::{BaseState, Data, Friction, Joint, Link, Model, dynamics, scenario, simulate};
-
-fn load(name: &str) -> Value {
-    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn vecf(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
 
 fn model_of(s: &Value) -> Model {
     let n = s["n"].as_u64().unwrap() as usize;

@@ -9,30 +9,12 @@
 //! its table files, read here through `load_str_with`, so the file reader is part of what is
 //! tested. These tests need no Python.
 
+mod common;
+use common::json::{f, load, matf, vecf};
+
 use serde_json::Value;
 use spacearm::scenario::{TableFile, load_str_with};
 use spacearm::{Data, Model, free_base, simulate};
-
-fn load(name: &str) -> Value {
-    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn vecf(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
-
-fn matf(v: &Value) -> Vec<Vec<f64>> {
-    v.as_array().unwrap().iter().map(vecf).collect()
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap()
-}
 
 /// The model of a sample or case: its scenario text, its table files from the JSON (named as
 /// the scenario names them, as if they lay beside it).

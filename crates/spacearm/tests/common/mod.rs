@@ -1,1 +1,2 @@
 pub mod arms;
+pub mod json;
