@@ -732,3 +732,48 @@ fn paper_files_at_another_path_still_get_the_reproduction_report() {
     );
     assert!(md.contains("Every number the paper states"));
 }
+
+#[test]
+fn modes_and_frf_take_a_free_base_with_two_mass_joints() {
+    let example = format!(
+        "{}/../../scenarios/examples/two-mass-slew.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(example).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("free-two-mass.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{text}\n[base]\nfree = true\nmass = 180.0\ninertia = 21.56\nmount = [0.4826, 0.0]\n"
+        ),
+    )
+    .unwrap();
+    let file = file.to_str().unwrap();
+    let v = modes_json(&["modes", "--json", file]);
+    let modes = v["modes"].as_array().unwrap();
+    // two links and two motors: four flexible modes, each shape over θ₁, θ₂, θ_m1, θ_m2
+    assert_eq!(modes.len(), 4, "{v}");
+    assert!(
+        modes
+            .iter()
+            .all(|m| m["shape"].as_array().unwrap().len() == 4)
+    );
+    let text = stdout(&run(&["modes", file]));
+    assert!(
+        text.contains("shapes over base_x, base_y, base_angle, theta1, theta2, theta_m1, theta_m2"),
+        "{text}"
+    );
+    let out = dir.path().join("frf");
+    let o = run(&[
+        "frf",
+        file,
+        "--input",
+        "base.torque",
+        "--output",
+        "ender_dy",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

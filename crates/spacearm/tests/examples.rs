@@ -146,3 +146,40 @@ fn the_two_mass_slew_reaches_90_degrees_through_the_springs() {
     assert!(max_abs(col(tr, "tau_drive1")) <= 2.5);
     assert!(max_abs(col(tr, "energy_residual")) < 1e-9);
 }
+
+#[test]
+fn the_two_mass_slews_modes_on_a_prescribed_and_a_free_base() {
+    use spacearm::linearize::{Attached, Linearization};
+    let path = format!(
+        "{}/../../scenarios/examples/two-mass-slew.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let fixed = load(&path).unwrap();
+    let freqs = |m: &spacearm::Model| -> Vec<f64> {
+        spacearm::modes::modal_analysis(m, Linearization::Tangent, Attached::Bare)
+            .unwrap()
+            .modes
+            .iter()
+            .map(|m| m.frequency_hz)
+            .collect()
+    };
+    // docs/examples.md: 4.14, 12.89, 28.88 and 31.27 Hz over (θ₁, θ₂, θ_m1, θ_m2)
+    let f = freqs(&fixed);
+    for (got, want) in f.iter().zip([4.14, 12.89, 28.88, 31.27]) {
+        assert!((got - want).abs() < 0.005, "{f:?}");
+    }
+    // on the 180 kg spacecraft of scenarios/free-floating/ (I_B = 21.56 kg·m², mount 0.4826 m)
+    // the base recoils: every mode a little higher (4.26, 12.94, 28.90, 31.30 Hz)
+    let text = std::fs::read_to_string(&path).unwrap();
+    let free = spacearm::load_str(
+        &format!(
+            "{text}\n[base]\nfree = true\nmass = 180.0\ninertia = 21.56\nmount = [0.4826, 0.0]\n"
+        ),
+        "free-two-mass.toml",
+    )
+    .unwrap();
+    let g = freqs(&free);
+    for ((got, want), low) in g.iter().zip([4.26, 12.94, 28.90, 31.30]).zip(&f) {
+        assert!((got - want).abs() < 0.005 && got > low, "{g:?}");
+    }
+}

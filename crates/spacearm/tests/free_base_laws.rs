@@ -97,6 +97,36 @@ fn momentum_is_constant_without_external_load_or_attitude_control() {
 }
 
 #[test]
+fn two_mass_joints_with_drives_keep_the_momentum_of_base_and_links() {
+    // Spong's reduced model: a drive turns its motor, the motor reaches the link only through
+    // the joint's spring, which is internal; so P and L of base, links and targets stay constant
+    // while the drives slew the motors (the rotors' own spin J_m θ̇_m is not part of L)
+    let joint = |to: f64| {
+        format!(
+            "[[joint]]\nstiffness = 250.0\n[joint.motor]\ninertia = 0.02\n\
+             [joint.drive]\nmodel = \"pd\"\nkp = 40.0\nkd = 2.0\n\
+             [joint.drive.profile]\nfrom = 0.0\nto = {to}\nstart = 0.2\nduration = 0.8\n"
+        )
+    };
+    let link = "[[link]]\nlength = 0.15\ncom = 0.075\nmass = 2.0\ninertia = 0.04\n";
+    let model = load(&free_scenario(&format!(
+        "{link}{link}{}{}",
+        joint(0.8),
+        joint(-0.6)
+    )));
+    let tr = simulate(&model).unwrap().trajectory;
+    assert!(
+        col(&tr, "tau_drive1").iter().any(|t| t.abs() > 1.0),
+        "the drives work"
+    );
+    let (drift, scale) = momentum_drift(&tr);
+    assert!(
+        drift < 1e-9 * scale,
+        "momentum drifts by {drift:e} of {scale:e}"
+    );
+}
+
+#[test]
 fn the_centre_of_mass_moves_uniformly() {
     let model = load(&free_scenario(""));
     let tr = simulate(&model).unwrap().trajectory;

@@ -259,3 +259,152 @@ fn frequency_response_inputs_follow_the_kind_of_base() {
         freqs[k]
     );
 }
+
+/// [`free_arm`] with a motor (`J_m`, viscous friction and a PD drive holding it at rest) on each
+/// joint in `motors` (0-based).
+fn free_arm_with_motors(seed: u64, n: usize, base: &str, motors: &[usize]) -> Model {
+    let mut rng = Rng(seed);
+    let links: Vec<LinkSpec> = (0..n)
+        .map(|_| arms::random_link(&mut rng, LAWS[1]))
+        .collect();
+    let mut text = arms::scenario_text(&links, &format!("[base]\nfree = true\n{base}"));
+    // each joint's table ends with its `friction = ...` line: the motor goes after it
+    let mut at = 0;
+    for (i, l) in links.iter().enumerate() {
+        let line = format!("friction = {}\n", l.friction);
+        at = text[at..].find(&line).unwrap() + at + line.len();
+        if motors.contains(&i) {
+            let jm = rng.range(0.01, 0.1);
+            let motor = format!(
+                "motor = {{ inertia = {jm:e}, friction = {{ model = \"viscous-coulomb\", viscous = {:e}, coulomb = 0.0 }} }}\n\
+                 drive = {{ model = \"pd\", kp = {:e}, kd = {:e}, target = {:e} }}\n",
+                rng.range(0.05, 0.5),
+                rng.range(10.0, 80.0),
+                rng.range(0.5, 3.0),
+                l.rest_angle
+            );
+            text.insert_str(at, &motor);
+            at += motor.len();
+        }
+    }
+    spacearm::scenario::load_str(&text, "arm.toml").unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+#[test]
+fn free_base_with_motors_matches_finite_differences_of_the_dynamics() {
+    for (seed, n, base, motors) in [
+        (
+            11,
+            2,
+            "mass = 8.0\ninertia = 0.4\nmount = [0.2, 0.05]\n",
+            vec![1],
+        ),
+        (
+            12,
+            3,
+            "mass = 15.0\ninertia = 1.1\nmount = [0.3, -0.1]\n[base.attitude]\nkp = 30.0\nkd = 4.0\ntarget = 0.3\n",
+            vec![0, 2],
+        ),
+    ] {
+        let model = free_arm_with_motors(seed, n, base, &motors);
+        let lin = linearize(&model, Linearization::Tangent, Attached::Bare).unwrap();
+        let attitude = model.free_base.as_ref().unwrap().attitude;
+        let target = attitude.map_or(0.0, |a| a.target);
+        let held = usize::from(attitude.is_some());
+        let ne = lin.mass.nrows();
+        assert_eq!(ne, held + n + motors.len());
+        let motor_names: Vec<String> = motors.iter().map(|i| format!("theta_m{}", i + 1)).collect();
+        assert_eq!(lin.state[held + n..ne], motor_names[..]);
+        assert_eq!(lin.state[ne + held + n], format!("{}_dot", motor_names[0]));
+        // motor angles are not outputs
+        assert_eq!(lin.outputs.len(), held + n + 2);
+        let rest: Vec<f64> = model.joints.iter().map(|j| j.rest_angle).collect();
+        // the accelerations of the elastic coordinates ((θ₀,) θ, θ_m) at a perturbed state
+        let accel = |coord: usize, is_rate: bool, s: f64| {
+            // Data::new starts the motors at the scenario's initial state: put them at rest
+            let mut d = Data::new(&model);
+            d.q.copy_from_slice(&rest);
+            d.motor_q.copy_from_slice(&rest);
+            d.base.angle = target;
+            let k = coord;
+            match (k < held, k < held + n) {
+                (true, _) if is_rate => d.base.rate += s,
+                (true, _) => d.base.angle += s,
+                (false, true) if is_rate => d.v[k - held] += s,
+                (false, true) => d.q[k - held] += s,
+                (false, false) if is_rate => d.motor_v[motors[k - held - n]] += s,
+                (false, false) => d.motor_q[motors[k - held - n]] += s,
+            }
+            free_base::forward_with_loads(&model, &mut d).unwrap();
+            let base = (held == 1).then_some(d.free.a[2]);
+            base.into_iter()
+                .chain(d.free.a[BASE_DOF..].iter().copied())
+                .chain(motors.iter().map(|&i| d.motor_a[i]))
+                .collect::<Vec<f64>>()
+        };
+        let h = 1e-7;
+        for j in 0..2 * ne {
+            let (ap, am) = (accel(j % ne, j >= ne, h), accel(j % ne, j >= ne, -h));
+            for i in 0..ne {
+                let fd = (ap[i] - am[i]) / (2.0 * h);
+                let exact = lin.a[(ne + i, j)];
+                assert!(
+                    (fd - exact).abs() < 1e-6 * (1.0 + exact.abs()),
+                    "N = {n}, motors {motors:?}: A[{}, {j}] = {exact}, fd {fd}",
+                    ne + i
+                );
+            }
+        }
+        // the motor rows of B are zero: no input reaches a motor but through the spring
+        for m in held + n..ne {
+            assert!(lin.b.row(ne + m).iter().all(|&x| x == 0.0));
+        }
+    }
+}
+
+#[test]
+fn motor_modes_of_a_free_base_lie_above_the_prescribed_bases_and_converge_to_them() {
+    let motors = [0, 1];
+    for seed in [21, 22, 23] {
+        let fixed = {
+            // the same arm on a prescribed base: the free model's text without its [base]
+            let m = free_arm_with_motors(seed, 2, "mass = 1.0\ninertia = 1.0\n", &motors);
+            let mut fixed = m.clone();
+            fixed.free_base = None;
+            fixed
+        };
+        let f_fixed = spacearm::modes::modes(&fixed).unwrap();
+        assert_eq!(f_fixed.len(), 4, "two links, two motors");
+        let mut last_gap = f64::INFINITY;
+        for mass in [5.0, 500.0, 1e9] {
+            let base = format!(
+                "mass = {mass:e}\ninertia = {:e}\nmount = [0.1, 0.2]\n",
+                0.1 * mass
+            );
+            let free = free_arm_with_motors(seed, 2, &base, &motors);
+            let a = modal_analysis(&free, Linearization::Tangent, Attached::Bare).unwrap();
+            assert_eq!(a.rigid_modes.len(), 3);
+            assert!(
+                a.rigid_modes
+                    .iter()
+                    .all(|r| r.shape.len() == BASE_DOF + 4 && r.shape[5..] == [0.0, 0.0])
+            );
+            assert_eq!(a.coordinates, ["theta1", "theta2", "theta_m1", "theta_m2"]);
+            let mut gap = 0.0f64;
+            for (fr, fx) in a.modes.iter().zip(&f_fixed) {
+                assert!(
+                    fr.frequency_hz >= fx.frequency_hz * (1.0 - 1e-12),
+                    "m_B = {mass}: {} Hz below {} Hz",
+                    fr.frequency_hz,
+                    fx.frequency_hz
+                );
+                gap = gap.max(fr.frequency_hz / fx.frequency_hz - 1.0);
+            }
+            assert!(gap <= last_gap * (1.0 + 1e-9));
+            last_gap = gap;
+            if mass == 1e9 {
+                assert!(gap < 1e-7, "1e9 kg: relative gap {gap:e}");
+            }
+        }
+    }
+}

@@ -59,9 +59,20 @@ fn table(title: &str, a: &ModalAnalysis) -> String {
         ));
     }
     if !a.rigid_modes.is_empty() {
-        text.push_str(
-            "  rigid-body modes (0 Hz; shapes over base_x, base_y, base_angle, theta…):\n",
-        );
+        // (x_O, y_O, θ₀, θ, θ_m): the flexible coordinates without an elastic θ₀
+        let over: Vec<&str> = ["base_x", "base_y", "base_angle"]
+            .into_iter()
+            .chain(
+                a.coordinates
+                    .iter()
+                    .map(String::as_str)
+                    .filter(|c| *c != "base_angle"),
+            )
+            .collect();
+        text.push_str(&format!(
+            "  rigid-body modes (0 Hz; shapes over {}):\n",
+            over.join(", ")
+        ));
         for r in &a.rigid_modes {
             let shape: Vec<String> = r.shape.iter().map(|x| format!("{x:+.4}")).collect();
             text.push_str(&format!("    {:<14} [{}]\n", r.name, shape.join(", ")));

@@ -9,11 +9,16 @@
 //! # Rigid and elastic coordinates
 //!
 //! Linearized, the free base's equations (`crate::dynamics::free_base`) are
-//! M δq̈ + C δq̇ + K δq = G u with q = (x_O, y_O, θ₀, θ), M the D×D mass matrix at rest,
-//! K = diag(0, 0, k_p, kᵢ), C = diag(0, 0, k_d, cᵢ) (friction by the [`Linearization`] rule).
+//! M δq̈ + C δq̇ + K δq = G u with q = (x_O, y_O, θ₀, θ, θ_m), M the mass matrix at rest (the
+//! free base's D×D one, then J_m on the diagonal for the motor angles θ_m of the joints with
+//! `[joint.motor]`), K = blockdiag(0, 0, k_p, K_joints), C = blockdiag(0, 0, k_d, C_joints) with
+//! the joints' blocks of the prescribed base ([`crate::linearize`]'s `joint_blocks`: springs,
+//! PD drives, friction by the [`Linearization`] rule, the spring coupling θᵢ and θ_m,i). The
+//! motor equation J_m θ̈_m = τ_drive − k(θ_m − θ) − f_m(θ̇_m) does not see the base (Spong's
+//! reduced model, docs/model.md §5), so the motor rows of M and G are zero but for J_m.
 //! The translation (x_O, y_O), and the rotation θ₀ when there is no attitude control, meet no
-//! spring and no damper: they are **rigid** coordinates r; the others are **elastic**
-//! coordinates e. The rigid rows M_rr r̈ + M_re ë = G_r u give r̈ algebraically, and
+//! spring and no damper: they are **rigid** coordinates r; the others (θ₀ with attitude
+//! control, θ, θ_m) are **elastic** coordinates e. The rigid rows M_rr r̈ + M_re ë = G_r u give r̈ algebraically, and
 //! substituting it leaves the exact model of e:
 //!
 //! ```text
@@ -41,7 +46,7 @@
 //! The load columns come from [`crate::dynamics::load_torque`] with unit loads; the base rows
 //! of the load are its force and its moment about O (= τ_load,1).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use crate::data::Data;
 use crate::dynamics::free_base::{self, BASE_DOF};
@@ -75,24 +80,29 @@ pub fn linearize(
     crate::dynamics::mass_matrix(model, &mut d);
     d.free.com_w = fb.com_from_origin(angle);
     free_base::mass_matrix(model, &mut d);
-    let m_full = DMatrix::from_row_slice(dim, dim, &d.free.mass_matrix);
+    // the coordinates (x, y, θ₀, θ, θ_m of the joints with a motor)
+    let motors = crate::linearize::motor_joints(model);
+    let full = dim + motors.len();
+    let (inertias, k_joints, c_joints) = crate::linearize::joint_blocks(model, rule, &motors);
+    let mut m_full = DMatrix::zeros(full, full);
+    m_full
+        .view_mut((0, 0), (dim, dim))
+        .copy_from(&DMatrix::from_row_slice(dim, dim, &d.free.mass_matrix));
+    for (k, jm) in inertias.into_iter().enumerate() {
+        m_full[(dim + k, dim + k)] = jm;
+    }
 
-    // K, C: the attitude controller on θ₀, the joints (springs, friction, PD drives) on θ
+    // K, C: the attitude controller on θ₀, the joints (springs, friction, PD drives, motors)
     let (kp, kd) = fb.attitude.map_or((0.0, 0.0), |a| (a.kp, a.kd));
-    let k_full: Vec<f64> = [0.0, 0.0, kp]
-        .into_iter()
-        .chain(
-            model
-                .joints
-                .iter()
-                .map(|j| crate::linearize::joint_stiffness(j, rule)),
-        )
-        .collect();
-    let c_full: Vec<f64> = [0.0, 0.0, kd]
-        .into_iter()
-        .chain(model.joints.iter().map(|j| rule.joint_damping(j)))
-        .collect();
-    let g = input_matrix(model, &mut d);
+    let embed = |base: f64, joints: &DMatrix<f64>| {
+        let mut m = DMatrix::zeros(full, full);
+        m[(2, 2)] = base;
+        m.view_mut((BASE_DOF, BASE_DOF), (full - BASE_DOF, full - BASE_DOF))
+            .copy_from(joints);
+        m
+    };
+    let (k_full, c_full) = (embed(kp, &k_joints), embed(kd, &c_joints));
+    let g = input_matrix(model, &mut d).resize_vertically(full, 0.0);
 
     // rigid r and elastic e coordinates: the rigid ones eliminated
     let rigid: Vec<usize> = if fb.attitude.is_some() {
@@ -102,7 +112,7 @@ pub fn linearize(
     };
     let r = reduce(&m_full, &g, &rigid, &k_full, &c_full)?;
     let (a, b) = state_space(&r)?;
-    let out = outputs(model, &links, &rest, r.elastic.len());
+    let out = outputs(model, &links, &rest, r.elastic.len(), &motors);
     let ni = Input::FREE.len();
     Ok(LinearModel {
         linearization: rule,
@@ -117,7 +127,7 @@ pub fn linearize(
         stiffness: r.stiffness,
         damping: r.damping,
         input_forces: r.forces,
-        rigid_modes: rigid_modes(model, &links, &rest, angle),
+        rigid_modes: rigid_modes(model, &links, &rest, angle, motors.len()),
     })
 }
 
@@ -159,20 +169,21 @@ struct Reduced {
     elastic: Vec<usize>,
     /// M_red = M_ee − M_er M_rr⁻¹ M_re.
     mass: DMatrix<f64>,
-    /// K and C on the elastic coordinates (diagonal).
+    /// K and C on the elastic coordinates.
     stiffness: DMatrix<f64>,
     damping: DMatrix<f64>,
     /// G_red = G_e − M_er M_rr⁻¹ G_r.
     forces: DMatrix<f64>,
 }
 
-/// Eliminate the `rigid` coordinates of M q̈ + C q̇ + K q = G u (K, C diagonal: `k`, `c`).
+/// Eliminate the `rigid` coordinates of M q̈ + C q̇ + K q = G u; their rows and columns of K
+/// and C are zero (no spring or damper acts on them).
 fn reduce(
     m_full: &DMatrix<f64>,
     g: &DMatrix<f64>,
     rigid: &[usize],
-    k: &[f64],
-    c: &[f64],
+    k: &DMatrix<f64>,
+    c: &DMatrix<f64>,
 ) -> Result<Reduced, LinearizeError> {
     let elastic: Vec<usize> = (0..m_full.nrows()).filter(|i| !rigid.contains(i)).collect();
     let pick = |m: &DMatrix<f64>, rows: &[usize], cols: &[usize]| {
@@ -187,11 +198,13 @@ fn reduce(
     let rr = m_rr.cholesky().ok_or(LinearizeError::SingularMassMatrix)?;
     let mass = &m_ee - m_re.transpose() * rr.solve(&m_re);
     let forces = &g_e - m_re.transpose() * rr.solve(&g_r);
-    let ne = elastic.len();
-    let diag = |v: &[f64]| {
-        DMatrix::from_diagonal(&DVector::from_iterator(ne, elastic.iter().map(|&i| v[i])))
-    };
-    let (stiffness, damping) = (diag(k), diag(c));
+    debug_assert!(
+        rigid
+            .iter()
+            .all(|&r| k.row(r).iter().chain(c.row(r).iter()).all(|&x| x == 0.0)),
+        "a spring or damper on a rigid coordinate"
+    );
+    let (stiffness, damping) = (pick(k, &elastic, &elastic), pick(c, &elastic, &elastic));
     Ok(Reduced {
         elastic,
         mass,
@@ -232,37 +245,39 @@ struct Outputs {
     c: DMatrix<f64>,
 }
 
-/// y = (θ₀ if elastic, δθ, J_E,base δθ) for `ne` elastic coordinates: the ender Jacobian in
-/// the base frame (θ₀ = 0).
-fn outputs(model: &Model, links: &[Link], rest: &[f64], ne: usize) -> Outputs {
+/// y = (θ₀ if elastic, δθ, J_E,base δθ) for `ne` elastic coordinates ((θ₀,) θ, θ_m of the
+/// joints `motors`): the ender Jacobian in the base frame (θ₀ = 0).
+fn outputs(model: &Model, links: &[Link], rest: &[f64], ne: usize, motors: &[usize]) -> Outputs {
     let n = links.len();
     let mut db = rest_data(model, links, rest);
     crate::dynamics::kinematics(model, &mut db);
     let mut jac = vec![0.0; 2 * n];
     crate::kinematics::ender_jacobian_world(&db, &mut jac);
-    let joint0 = ne - n;
-    let names: Vec<String> = (joint0 == 1)
-        .then(|| "base_angle".to_string())
+    let joint0 = ne - n - motors.len();
+    let base = (joint0 == 1).then_some(("base_angle", "base_rate"));
+    let coordinates: Vec<String> = base
+        .map(|b| b.0.to_string())
         .into_iter()
         .chain((1..=n).map(|i| format!("theta{i}")))
+        .chain(motors.iter().map(|i| format!("theta_m{}", i + 1)))
+        .collect();
+    let rates: Vec<String> = base
+        .map(|b| b.1.to_string())
+        .into_iter()
+        .chain(coordinates[joint0..].iter().map(|c| format!("{c}_dot")))
+        .collect();
+    let names: Vec<String> = coordinates[..joint0 + n]
+        .iter()
+        .cloned()
         .chain(["ender_dx".to_string(), "ender_dy".to_string()])
         .collect();
+    let m = joint0 + n;
     let mut c = DMatrix::zeros(names.len(), 2 * ne);
-    c.view_mut((0, 0), (ne, ne)).fill_with_identity();
+    c.view_mut((0, 0), (m, m)).fill_with_identity();
     for j in 0..n {
-        c[(ne, joint0 + j)] = jac[j];
-        c[(ne + 1, joint0 + j)] = jac[n + j];
+        c[(m, joint0 + j)] = jac[j];
+        c[(m + 1, joint0 + j)] = jac[n + j];
     }
-    let coordinates: Vec<String> = (joint0 == 1)
-        .then(|| "base_angle".to_string())
-        .into_iter()
-        .chain((1..=n).map(|i| format!("theta{i}")))
-        .collect();
-    let rates: Vec<String> = (joint0 == 1)
-        .then(|| "base_rate".to_string())
-        .into_iter()
-        .chain((1..=n).map(|i| format!("theta{i}_dot")))
-        .collect();
     Outputs {
         coordinates,
         rates,
@@ -272,9 +287,16 @@ fn outputs(model: &Model, links: &[Link], rest: &[f64], ne: usize) -> Outputs {
 }
 
 /// The rigid-body modes at base angle `angle`: O translates; without attitude control the
-/// rigid system also turns about its centre of mass.
-fn rigid_modes(model: &Model, links: &[Link], rest: &[f64], angle: f64) -> Vec<RigidMode> {
-    let dim = links.len() + BASE_DOF;
+/// rigid system also turns about its centre of mass. `motors` motor angles follow the joint
+/// angles among the coordinates; a rigid mode does not turn them (they are relative angles).
+fn rigid_modes(
+    model: &Model,
+    links: &[Link],
+    rest: &[f64],
+    angle: f64,
+    motors: usize,
+) -> Vec<RigidMode> {
+    let dim = links.len() + BASE_DOF + motors;
     let (centre, _) = {
         let mut dc = rest_data(model, links, rest);
         dc.base.angle = angle;

@@ -62,8 +62,8 @@
 //! A joint with a motor (`[joint.motor]`) adds its motor angle θ_m as a coordinate after the
 //! joint angles (states `theta_m{i}`, `theta_m{i}_dot`): M gets J_m on the diagonal, the spring
 //! kᵢ couples θᵢ and θ_m,i (K = [[k, −k], [−k, k]] on the pair), the link keeps its friction,
-//! the motor its own and the drive's gains (`second_order`). A free base's linear model does
-//! not take motors yet ([`LinearizeError::FreeBaseMotors`]).
+//! the motor its own and the drive's gains (`joint_blocks`). On a free base the motor angles are
+//! elastic coordinates beside θ (`linearize/free.rs`).
 
 mod free;
 
@@ -277,10 +277,6 @@ pub enum LinearizeError {
     UnknownRule { name: String },
     #[error("the scenario has no capture, so there is no captured arm to linearize")]
     NoCapture,
-    #[error(
-        "the linear model of a free base does not take two-mass joints (`[joint.motor]`) yet; simulate it, or linearize it on a prescribed base"
-    )]
-    FreeBaseMotors,
 }
 
 /// The linear model ẋ = A x + B u, y = C x + D u (module docs), with the matrices it is built
@@ -290,8 +286,9 @@ pub struct LinearModel {
     /// The friction rule used.
     pub linearization: Linearization,
     /// Names of the 2n states: the coordinates `theta{i}` (θᵢ − θ_rest,i, rad) — for a free base
-    /// with attitude control `base_angle` (θ₀ − θ*, rad) first — then their rates (`theta{i}_dot`,
-    /// `base_rate`). n = N for a prescribed base.
+    /// with attitude control `base_angle` (θ₀ − θ*, rad) first, then `theta_m{i}` (θ_m,i −
+    /// θ_rest,i) of the joints with a motor — then their rates (`base_rate`, `theta{i}_dot`,
+    /// `theta_m{i}_dot`). n = N + motors for a prescribed base.
     pub state: Vec<String>,
     /// The inputs, in column order of B and D ([`Input::ALL`], or [`Input::FREE`] for a free base).
     pub inputs: Vec<Input>,
@@ -327,9 +324,10 @@ pub struct LinearModel {
 pub struct RigidMode {
     /// `translation_x`, `translation_y` or `rotation`.
     pub name: &'static str,
-    /// The motion in generalized coordinates (x_O, y_O, θ₀, θ₁ … θ_N) (m, rad per unit), of
-    /// unit length: a translation moves O alone; the rotation turns the rigid system about its
-    /// centre of mass.
+    /// The motion in generalized coordinates (x_O, y_O, θ₀, θ₁ … θ_N, then the motor angles
+    /// θ_m of the joints with a motor) (m, rad per unit), of unit length: a translation moves O
+    /// alone; the rotation turns the rigid system about its centre of mass (neither turns a
+    /// joint or a motor).
     pub shape: Vec<f64>,
 }
 
@@ -426,9 +424,6 @@ pub fn linearize(
 ) -> Result<LinearModel, LinearizeError> {
     rule.validate()?;
     if model.is_free() {
-        if model.joints.iter().any(|j| j.motor.is_some()) {
-            return Err(LinearizeError::FreeBaseMotors);
-        }
         return free::linearize(model, rule, attached);
     }
     let links = links_of(model, attached)?;
@@ -436,9 +431,7 @@ pub fn linearize(
     let rest = rest_angles(model);
     let mut d = rest_data(model, &links, &rest);
     // the coordinates: θ, then the motor angles θ_m of the joints with a motor
-    let motors: Vec<usize> = (0..n)
-        .filter(|&i| model.joints[i].motor.is_some())
-        .collect();
+    let motors = motor_joints(model);
     let nc = n + motors.len();
     let (mass, stiffness, damping) = second_order(model, rule, &d.mass_matrix, &motors);
     let g_links = input_forces(model, &mut d);
@@ -503,11 +496,7 @@ pub fn linearize(
 /// K = [[K_θ, −K_m], [−K_mᵀ, K_mm]]   C = [[C_θ, 0], [0, C_mm]]
 /// ```
 ///
-/// At a joint without a motor K_θ,ii = kᵢ + k_p,i + σ₀,ᵢ (the spring, a PD drive, LuGre's
-/// bristles under the `tangent` rule) and C_θ,ii = its friction's coefficient by the rule plus
-/// k_d,i. At a joint with one, the spring kᵢ couples θᵢ and θ_m,i (K_m,ii = kᵢ), the link keeps
-/// its friction (K_θ,ii = kᵢ + σ₀,ᵢ) and the motor takes the drive and its own friction
-/// (K_mm = kᵢ + k_p,i + σ₀,m, C_mm = f_m's coefficient + k_d,i).
+/// K and C are [`joint_blocks`].
 fn second_order(
     model: &Model,
     rule: Linearization,
@@ -515,10 +504,33 @@ fn second_order(
     motors: &[usize],
 ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let n = model.n();
-    let nc = n + motors.len();
-    let mut mass = DMatrix::zeros(nc, nc);
+    let (inertias, stiffness, damping) = joint_blocks(model, rule, motors);
+    let mut mass = DMatrix::from_diagonal(&DVector::from_iterator(
+        n + motors.len(),
+        std::iter::repeat_n(0.0, n).chain(inertias),
+    ));
     mass.view_mut((0, 0), (n, n))
         .copy_from(&DMatrix::from_row_slice(n, n, m_links));
+    (mass, stiffness, damping)
+}
+
+/// The motors' inertias J_m and the joints' K and C on the coordinates (θ, θ_m of the joints
+/// `motors`, in that order; N + `motors.len()` square).
+///
+/// At a joint without a motor K_θ,ii = kᵢ + k_p,i + σ₀,ᵢ (the spring, a PD drive, LuGre's
+/// bristles under the `tangent` rule) and C_θ,ii = its friction's coefficient by the rule plus
+/// k_d,i. At a joint with one, the spring kᵢ couples θᵢ and θ_m,i (K_m,ii = kᵢ), the link keeps
+/// its friction (K_θ,ii = kᵢ + σ₀,ᵢ) and the motor takes the drive and its own friction
+/// (K_mm = kᵢ + k_p,i + σ₀,m, C_mm = f_m's coefficient + k_d,i). Neither depends on the base:
+/// the joint forces act between relative angles.
+pub(crate) fn joint_blocks(
+    model: &Model,
+    rule: Linearization,
+    motors: &[usize],
+) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = model.n();
+    let nc = n + motors.len();
+    let mut inertias = vec![0.0; motors.len()];
     let mut stiffness = DMatrix::zeros(nc, nc);
     let mut damping = DMatrix::zeros(nc, nc);
     for (i, j) in model.joints.iter().enumerate() {
@@ -532,7 +544,7 @@ fn second_order(
             }
             Some((motor, k)) => {
                 let (m, mf) = (n + k, &motor.friction);
-                mass[(m, m)] = motor.inertia;
+                inertias[k] = motor.inertia;
                 stiffness[(i, i)] = j.stiffness + friction.0;
                 stiffness[(i, m)] = -j.stiffness;
                 stiffness[(m, i)] = -j.stiffness;
@@ -542,7 +554,15 @@ fn second_order(
             }
         }
     }
-    (mass, stiffness, damping)
+    (inertias, stiffness, damping)
+}
+
+/// The joints that have a motor, in joint order (their θ_m follow the joint angles among the
+/// linear model's coordinates).
+pub(crate) fn motor_joints(model: &Model) -> Vec<usize> {
+    (0..model.n())
+        .filter(|&i| model.joints[i].motor.is_some())
+        .collect()
 }
 
 /// A frequency-response input: one of the model's inputs, or the base rotation rate ω_z, which
