@@ -68,7 +68,11 @@ def quintic(p, t):
 
 
 def linear(times, values, t, inside):
-    """Linear between the points, zero outside [first, last); on/off and the segment by `inside`."""
+    """Linear between the points, zero outside [first, last); on/off and the segment by `inside`.
+
+    spacearm's last row (at `duration`) takes `inside` in the last piece, so a table ending
+    exactly at `duration` is on there (docs/scenario.md); no case here ends at `duration`.
+    """
     if inside < times[0] or inside >= times[-1]:
         return 0.0
     j = min(int(np.searchsorted(times, inside, side="right")) - 1, len(times) - 2)

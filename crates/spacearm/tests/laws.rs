@@ -403,6 +403,43 @@ fn pieces_restart_exactly_at_events() {
     assert_eq!(a.stats.segments, 2);
 }
 
+#[test]
+fn a_source_ending_at_duration_is_on_in_the_last_row() {
+    // docs/scenario.md: the last row belongs to the last piece, so a pulse, a load table and a
+    // drive table ending exactly at `duration` are on there; ending at an earlier sample, off
+    let text = |end: f64| {
+        format!(
+            "duration = 1.0\noutput_rate = 10.0\n\
+             [[load]]\nstart = 0.5\nduration = {d}\nforce = [1.0, 0.0]\n\
+             [[load]]\n[load.table]\nt = [0.2, {end}]\nfx = [0.0, 0.0]\nfy = [3.0, 3.0]\nmz = [0.0, 0.0]\n\
+             [[link]]\nlength = 0.15\ncom = 0.075\nmass = 2.0\ninertia = 0.04\n\
+             [[joint]]\nstiffness = 250.0\n\
+             [joint.drive]\nmodel = \"table\"\ntimes = [0.1, {end}]\ntorques = [0.5, 0.5]\n",
+            d = end - 0.5
+        )
+    };
+    for (end, on) in [(1.0, true), (0.8, false)] {
+        let model = spacearm::load_str(&text(end), "end.toml").unwrap();
+        let tr = simulate(&model).unwrap().trajectory;
+        let last = tr.len() - 1;
+        let row = if on { last } else { 8 };
+        assert_eq!(tr.column("t").unwrap()[row], end);
+        let value = |c: &str| tr.column(c).unwrap()[row];
+        let expected = if on { [1.0, 3.0, 0.5] } else { [0.0; 3] };
+        assert_eq!(
+            [value("load_fx"), value("load_fy"), value("tau_drive1")],
+            expected,
+            "a source ending at {end} s"
+        );
+        // and on in the row before
+        let before = |c: &str| tr.column(c).unwrap()[row - 1];
+        assert_eq!(
+            [before("load_fx"), before("load_fy"), before("tau_drive1")],
+            [1.0, 3.0, 0.5]
+        );
+    }
+}
+
 fn ender_error(m: &Model, reference: &[f64]) -> f64 {
     let s = simulate(m).unwrap();
     let y = s.trajectory.column("ender_dy").unwrap();
