@@ -9,7 +9,9 @@ Writes (relative to the repository root):
       (PD on a constant target or a quintic profile, saturated or not; torque tables), a random
       measured base motion (2 to 15 rows: the line, the parabola and not-a-knot splines) and
       random pulses and load tables, a time and a state; the inputs at that time (base motion,
-      ender load, drive torques) and the joint accelerations. Prescribed and free bases.
+      ender load, drive torques) and the joint accelerations. Prescribed and free bases. Then
+      40 samples with joint states: two-mass joints (the drive on the motor) and LuGre
+      friction at random motor angles, rates and bristle deflections, with θ̈_m and ż.
   crates/spacearm/tests/data/pinocchio_input_trajectories.json
       Reference trajectories (scipy DOP853, rtol 1e-12, atol 1e-14, piecewise between events).
 
@@ -47,6 +49,7 @@ import refdata as rd  # noqa: E402  (scenario text, provenance, JSON files)
 SEED = 20261215
 GENERATOR = "generate_inputs.py"
 N_RANDOM_PER_SIZE = 30
+N_JOINT_STATE_PER_SIZE = 10
 DYNAMICS_PATH = rd.DATA_DIR / "pinocchio_input_dynamics.json"
 TRAJECTORIES_PATH = rd.DATA_DIR / "pinocchio_input_trajectories.json"
 RTOL, ATOL = 1e-12, 1e-14
@@ -524,6 +527,72 @@ def free_sample(rng, n):
     }
 
 
+def random_joint_states(rng, sc_dict, t, theta, theta_dot):
+    """Give about half the joints a motor (viscous-coulomb motor friction, the drive moved onto
+    it and its clip set against its torque at the motor's state) and about half of the others
+    LuGre friction; return the joint states x = (θ_m, θ̇_m, z) (θ_m = rest angle, θ̇_m = 0 at
+    a joint without a motor, z = 0 without LuGre)."""
+    u = rng.uniform
+    n = len(sc_dict["joints"])
+    th_m, thd_m, z = theta + u(-0.3, 0.3, n), theta_dot + u(-2.0, 2.0, n), np.zeros(n)
+    for i, j in enumerate(sc_dict["joints"]):
+        if u() < 0.5:
+            j["motor"] = {"inertia": u(0.005, 0.2), "friction": {
+                "model": "viscous-coulomb", "viscous": u(0.0, 1.0), "coulomb": u(0.0, 1.0), "smoothing": u(1e-3, 0.1)}}
+            if j["stiffness"] == 0.0:
+                j["stiffness"] = u(50.0, 500.0)  # the spring is the motor's only path to the link
+            d = j["drive"]
+            if d is not None and d.get("max_torque") is not None:
+                d["max_torque"] = max(abs(pd_unclipped(d, t, th_m[i], thd_m[i])), 1e-3) * u(0.2, 2.0)
+            continue
+        th_m[i], thd_m[i] = j["rest_angle"], 0.0
+        if u() < 0.5:
+            fc = u(0.1, 2.0)
+            j["friction"] = {"model": "lugre", "sigma0": math.exp(u(math.log(1e2), math.log(1e5))),
+                             "sigma1": u(0.0, 10.0), "viscous": u(0.0, 2.0), "coulomb": fc,
+                             "static_friction": fc * u(1.0, 2.0), "stribeck_velocity": u(0.01, 0.5)}
+            z[i] = u(-1.0, 1.0) * j["friction"]["static_friction"] / j["friction"]["sigma0"]
+    return np.concatenate((th_m, thd_m, z))
+
+
+def joint_state_sample(rng, n, free_base):
+    """A single-instant sample with two-mass joints and LuGre friction: the joint states as
+    well as (q, v), and θ̈_m, ż, the drive on the motor and the motor's friction as well as q̈."""
+    u = rng.uniform
+    while True:
+        q = np.concatenate(([u(-2.0, 2.0), u(-2.0, 2.0), u(-math.pi, math.pi)], u(-math.pi, math.pi, n)))
+        v = np.concatenate((u(-1.0, 1.0, 3), u(-3.0, 3.0, n)))
+        theta, theta_dot = q[3:], v[3:]
+        sc_dict, _, _, t = random_case(rng, n, free_base, theta, theta_dot)
+        x = random_joint_states(rng, sc_dict, t, theta, theta_dot)
+        text = scenario_toml(sc_dict)
+        sc = load_scenario(text, sc_dict["tables"])
+        if has_states(sc) and far_from_events(sc, t):
+            break
+    _, dx, drive, motor_fric = joint_forces(sc, t, t, theta, theta_dot, x)
+    is_motor = np.array([j.get("motor") is not None for j in sc["joints"]])
+    reads = (np.where(is_motor, x[:n], theta), np.where(is_motor, x[n : 2 * n], theta_dot))
+    out = {"n": n, "scenario_toml": text, "tables": sc_dict["tables"], "t": t,
+           "joint_states": {"motor_angles": list(x[:n]), "motor_rates": list(x[n : 2 * n]), "bristle": list(x[2 * n :])},
+           "tau_drive": list(np.where(is_motor, 0.0, drive)), "motor_drive": list(np.where(is_motor, drive, 0.0)),
+           "tau_motor_friction": list(motor_fric), "motor_qdd": list(dx[n : 2 * n]), "bristle_dot": list(dx[2 * n :]),
+           "saturated": saturated(sc["joints"], t, *reads)}
+    if free_base:
+        arm = free.FreeArm(sc["links"], sc["base"])
+        qdd, forces = free_qdd(sc, arm, t, t, q, v, check=True, x=x)
+        return {"base": "free", **out, "q": list(q), "v": list(v),
+                "origin_position": list(arm.frame_position(q, arm.origin)),
+                "origin_velocity": list(arm.frame_velocity(q, v, arm.origin)),
+                "force": list(forces["force"]), "moment": forces["moment"],
+                "base_force": list(forces["base_force"]), "base_moment": forces["base_moment"],
+                "qdd": list(qdd), "origin_acceleration": list(arm.frame_acceleration(q, v, qdd, arm.origin))}
+    arm = ref.Arm(sc["links"])
+    qdd, b, f, mz = prescribed_qdd(sc, arm, t, t, theta, theta_dot, check=True, x=x)
+    return {"base": "prescribed", **out, "q": list(theta), "v": list(theta_dot),
+            "base_state": {k: b[k] for k in ("angle", "rate", "alpha", "acceleration", "velocity")},
+            "force": list(f), "moment": mz, "qdd": list(qdd)}
+
+
 def check_quintic():
     """The profile's rate is the derivative of its angle; rest at both ends."""
     p = {"from": 0.3, "to": -1.1, "start": 0.4, "duration": 1.3}
@@ -541,6 +610,11 @@ def make_dynamics(rng):
         samples += [prescribed_sample(rng, n) for _ in range(N_RANDOM_PER_SIZE)]
     for n in (2, 3):
         samples += [free_sample(rng, n) for _ in range(N_RANDOM_PER_SIZE)]
+    # joint states from a stream of their own, so the samples above stay as they were
+    states = np.random.default_rng(SEED + 2)
+    for free_base in (False, True):
+        for n in (2, 3):
+            samples += [joint_state_sample(states, n, free_base) for _ in range(N_JOINT_STATE_PER_SIZE)]
     return samples
 
 

@@ -74,6 +74,7 @@ fn compare_prescribed(s: &Value, model: &Model, name: &str) -> Worst {
     d.t = f(&s["t"]);
     d.q = vecf(&s["q"]);
     d.v = vecf(&s["v"]);
+    set_joint_states(s, &mut d);
     spacearm::forward(model, &mut d).unwrap();
     let b = &s["base_state"];
     let mut w = Worst::default();
@@ -98,6 +99,48 @@ fn compare_prescribed(s: &Value, model: &Model, name: &str) -> Worst {
         &vecf(&s["tau_drive"]),
     );
     w.add(&|| format!("{name}: θ̈"), &d.a, &vecf(&s["qdd"]));
+    w.merge(compare_joint_states(s, &d, name));
+    w
+}
+
+/// A sample's joint states, if it has them (`joint_states`: θ_m, θ̇_m, z of every joint, the
+/// rest angle, 0 and 0 where a joint has no motor or no LuGre friction), into `d`.
+fn set_joint_states(s: &Value, d: &mut Data) {
+    if let Some(js) = s.get("joint_states") {
+        d.motor_q = vecf(&js["motor_angles"]);
+        d.motor_v = vecf(&js["motor_rates"]);
+        d.bristle = vecf(&js["bristle"]);
+    }
+}
+
+/// The joint-state outputs of a sample that has them: the drive on the motor, the motor's
+/// friction, θ̈_m and ż (0 where the joint has no motor or no LuGre friction).
+fn compare_joint_states(s: &Value, d: &Data, name: &str) -> Worst {
+    let mut w = Worst::default();
+    if s.get("joint_states").is_none() {
+        return w;
+    }
+    // (a joint without a motor or LuGre leaves its fields at Data::new's 0, as the reference has)
+    w.add(
+        &|| format!("{name}: drive on the motor"),
+        &d.motor_drive,
+        &vecf(&s["motor_drive"]),
+    );
+    w.add(
+        &|| format!("{name}: motor friction"),
+        &d.tau_motor_friction,
+        &vecf(&s["tau_motor_friction"]),
+    );
+    w.add(
+        &|| format!("{name}: θ̈_m"),
+        &d.motor_a,
+        &vecf(&s["motor_qdd"]),
+    );
+    w.add(
+        &|| format!("{name}: ż"),
+        &d.bristle_dot,
+        &vecf(&s["bristle_dot"]),
+    );
     w
 }
 
@@ -115,6 +158,7 @@ fn compare_free(s: &Value, model: &Model, name: &str) -> Worst {
     d.base.rate = v[2];
     d.q.copy_from_slice(&q[3..3 + n]);
     d.v.copy_from_slice(&v[3..3 + n]);
+    set_joint_states(s, &mut d);
     free_base::forward(model, &mut d).unwrap();
     let mut w = Worst::default();
     w.add(&|| format!("{name}: F"), &d.force_w, &vecf(&s["force"]));
@@ -139,6 +183,7 @@ fn compare_free(s: &Value, model: &Model, name: &str) -> Worst {
     w.add(&|| format!("{name}: θ̈"), &d.a, &qdd[3..]);
     let ao = vecf(&s["origin_acceleration"]);
     w.add(&|| format!("{name}: a_O"), &d.base.accel_w, &ao);
+    w.merge(compare_joint_states(s, &d, name));
     w
 }
 
@@ -352,6 +397,15 @@ fn inputs_and_accelerations_match_pinocchio_at_single_instants() {
     assert!(count(&|s| text(s).contains("file = \"force")) >= 10);
     assert!(count(&|s| rows(s, 2)) >= 1 && count(&|s| rows(s, 3)) >= 1);
     assert!(count(&|s| rows(s, 15)) >= 1);
+    // and the joint states: two-mass joints and LuGre on both bases, a drive on a motor
+    let states = |s: &Value| s.get("joint_states").is_some();
+    for base in ["prescribed", "free"] {
+        assert!(
+            count(&|s| states(s) && s["base"] == base && text(s).contains("[joint.motor]")) >= 15
+        );
+        assert!(count(&|s| states(s) && s["base"] == base && text(s).contains("\"lugre\"")) >= 8);
+    }
+    assert!(count(&|s| states(s) && vecf(&s["motor_drive"]).iter().any(|&x| x != 0.0)) >= 15);
     // Both sides evaluate exact formulas in double precision; θ̈ reaches 1e4–1e5 rad/s² and the
     // spline's second derivative differs from SciPy's by rounding of its slopes (~1e-12 of its
     // scale), so 1e-9 relative leaves a wide margin.
@@ -473,6 +527,38 @@ fn perturbed_in(c: &Value, section: &str, key: &str, rel: f64) -> Value {
     assert_ne!(text.join("\n") + "\n", c["scenario_toml"].as_str().unwrap());
     out["scenario_toml"] = Value::from(text.join("\n") + "\n");
     out
+}
+
+/// 1e-9 at single instants sees a mistake of 1e-6 in J_m, in the motor's friction and in
+/// LuGre's σ₀, σ₁ and F_s.
+#[test]
+fn joint_state_instants_see_a_mistake_of_one_in_a_million() {
+    let data = load("pinocchio_input_dynamics.json");
+    let samples: Vec<Value> = data["samples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s.get("joint_states").is_some())
+        .cloned()
+        .collect();
+    for (section, key, marker) in [
+        ("joint.motor", "inertia", "[joint.motor]"),
+        ("joint.motor.friction", "viscous", "[joint.motor]"),
+        ("joint.friction", "sigma0", "\"lugre\""),
+        ("joint.friction", "sigma1", "\"lugre\""),
+        ("joint.friction", "static_friction", "\"lugre\""),
+    ] {
+        let with: Vec<Value> = samples
+            .iter()
+            .filter(|s| s["scenario_toml"].as_str().unwrap().contains(marker))
+            .cloned()
+            .collect();
+        let worst = compare_samples(&with, &|s, name| {
+            model_of(&perturbed_in(s, section, key, 1e-6), name)
+        });
+        eprintln!("{section}.{key}: {:.1e} ({})", worst.error, worst.what);
+        assert!(worst.error > 1e-8, "{section}.{key}: {:e}", worst.error);
+    }
 }
 
 /// 1e-7 in trajectories sees a mistake of 1e-6 in the motors' inertia J_m and in LuGre's σ₀,
