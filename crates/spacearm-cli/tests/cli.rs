@@ -1473,6 +1473,49 @@ fn sweep_runs_every_combination_in_order() {
 }
 
 #[test]
+fn sweeps_reach_the_motors_lugre_and_the_joint_states_initial_values() {
+    // the examples leave initial.motor_angles and initial.bristle out (they default to the
+    // links' angles and to 0): a key path into them creates them from those defaults
+    let examples = format!("{}/../../scenarios/examples", env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    for (case, first, range, second, values) in [
+        (
+            "two-mass-slew",
+            "joint[0].motor.inertia",
+            "[0.01, 0.04]",
+            "initial.motor_angles[0]",
+            "[0.0, 0.1]",
+        ),
+        (
+            "lugre-arm",
+            "joint[0].friction.sigma0",
+            "[1e3, 1e4]",
+            "initial.bristle[1]",
+            "[0.0, 1e-4]",
+        ),
+    ] {
+        let sweep = write(
+            tmp.path(),
+            &format!("{case}-sweep.toml"),
+            &format!(
+                "scenario = \"{examples}/{case}.toml\"\nmode = \"grid\"\n\
+                 [[parameter]]\nkey = \"{first}\"\nrange = {range}\ncount = 2\n\
+                 [[parameter]]\nkey = \"{second}\"\nvalues = {values}\n"
+            ),
+        );
+        let out = tmp.path().join(case);
+        let o = run(&["sweep", s(&sweep), "--out", s(&out), "--quiet"]);
+        assert!(o.status.success(), "{case}: {}", stderr(&o));
+        let r = rows(&out.join("results.csv"));
+        assert_eq!(r.len(), 5, "{r:?}");
+        assert!(r[1..].iter().all(|l| l.ends_with(",ok")), "{r:?}");
+        // the initial value changes the response
+        let peak = |l: &str| l.split(',').nth(3).unwrap().parse::<f64>().unwrap();
+        assert_ne!(peak(&r[1]), peak(&r[2]), "{case}: {r:?}");
+    }
+}
+
+#[test]
 fn sweep_shards_merge_to_the_unsharded_result_and_resume_after_a_crash() {
     let tmp = tempfile::tempdir().unwrap();
     let sweep = small_sweep(tmp.path(), "");

@@ -11,7 +11,8 @@
 //!   `solver.step`, `analysis.tail`, `capture[i].velocity`, …) are created with their defaults
 //!   when a path goes into them, so `base.rotation.frequency` works on a scenario without
 //!   `[base.rotation]` (which is then created with `rate_amplitude = 0`: no rotation until the
-//!   amplitude is set too).
+//!   amplitude is set too). `initial.motor_angles`, `initial.motor_rates` and `initial.bristle`
+//!   ([`DERIVED`]) are created from `initial.angles`, `initial.rates` and zeros.
 //! - **A table's selector**: setting `joint[i].friction.model` to another law replaces the
 //!   whole friction table by that law with its defaults (the old law's coefficients do not
 //!   belong to the new one). A table value (`joint[0].friction = {model = "viscous-coulomb",
@@ -65,6 +66,30 @@ fn optional_default(pattern: &str) -> Option<toml::Value> {
     doc.get("v").cloned()
 }
 
+/// Keys a resolved scenario leaves out whose default is another key's value in the same table
+/// ([`DERIVED`]), and [`OPTIONAL`]'s: the default of `pattern` in the table `here` that lacks it.
+fn default_in(here: &toml::Table, pattern: &str) -> Option<toml::Value> {
+    // `initial.motor_angles[1]`: the array is created whole
+    let whole = pattern.strip_suffix("[]").unwrap_or(pattern);
+    match DERIVED.iter().find(|(p, _)| *p == whole) {
+        Some((_, "zeros like angles")) => here.get("angles").and_then(|a| {
+            a.as_array()
+                .map(|a| toml::Value::Array(vec![toml::Value::Float(0.0); a.len()]))
+        }),
+        Some((_, from)) => here.get(*from).cloned(),
+        None => optional_default(pattern),
+    }
+}
+
+/// Keys of `[initial]` that a resolved scenario leaves out when they take their defaults, with
+/// where a key path into them takes its value: the motors start at the links' angles and rates
+/// (so that sweeping `initial.angles` moves both), the bristles at 0.
+pub const DERIVED: [(&str, &str); 3] = [
+    ("initial.motor_angles", "angles"),
+    ("initial.motor_rates", "rates"),
+    ("initial.bristle", "zeros like angles"),
+];
+
 /// The first optional table or key on `path` that `table` lacks (and [`set_key_path`] would
 /// create with its defaults), if any.
 pub fn absent_optional(table: &toml::Table, path: &str) -> Option<String> {
@@ -79,7 +104,7 @@ pub fn absent_optional(table: &toml::Table, path: &str) -> Option<String> {
             None => (*part, None),
         };
         let Some(entry) = here.get(name) else {
-            return optional_default(&pattern(&parts[..=i])).map(|_| parts[..=i].join("."));
+            return default_in(here, &pattern(&parts[..=i])).map(|_| parts[..=i].join("."));
         };
         let entry = match (index, entry) {
             (Some(k), toml::Value::Array(a)) => a.get(k)?,
@@ -112,7 +137,7 @@ pub fn set_key_path(
             None => (*part, None),
         };
         if !table.contains_key(name)
-            && let Some(default) = optional_default(&pattern(&parts[..=i]))
+            && let Some(default) = default_in(table, &pattern(&parts[..=i]))
         {
             table.insert(name.to_string(), default);
         }
@@ -228,6 +253,31 @@ mod tests {
         assert_eq!(absent_optional(&t, "base.rotation.frequency"), None);
         // not optional: still an error
         assert!(set_key_path(&mut t, "base.spin", toml::Value::Float(1.0)).is_err());
+    }
+
+    #[test]
+    fn absent_initial_joint_states_start_from_the_links_values() {
+        let mut t: toml::Table =
+            toml::from_str("[initial]\nangles = [0.1, 0.2]\nrates = [0.0, 3.0]\n").unwrap();
+        assert_eq!(
+            absent_optional(&t, "initial.motor_rates").as_deref(),
+            Some("initial.motor_rates")
+        );
+        set_key_path(&mut t, "initial.motor_angles[1]", toml::Value::Float(0.5)).unwrap();
+        set_key_path(&mut t, "initial.motor_rates[0]", toml::Value::Integer(1)).unwrap();
+        set_key_path(&mut t, "initial.bristle[0]", toml::Value::Float(1e-4)).unwrap();
+        let f = |k: &str| -> Vec<f64> {
+            t["initial"][k]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_float().unwrap())
+                .collect()
+        };
+        assert_eq!(f("motor_angles"), [0.1, 0.5]);
+        assert_eq!(f("motor_rates"), [1.0, 3.0]);
+        assert_eq!(f("bristle"), [1e-4, 0.0]);
+        assert_eq!(absent_optional(&t, "initial.motor_rates"), None);
     }
 
     #[test]
