@@ -114,3 +114,28 @@ fn radau5_takes_far_fewer_evaluations_on_stiff_joints() {
     assert!(worst(&reference) < 1e-8, "{:e}", worst(&reference));
     assert!(worst(&r) < 1e-3, "{:e}", worst(&r));
 }
+
+/// The case that exposed a stale LU factorization in differential-equations 0.7.0's RADAU5
+/// (vendor/README.md): the LuGre example under a narrow-band base-rate disturbance, ender output
+/// only (the state without the energy integrals). With the factors of the previous step size
+/// after a rejection, the Newton iteration diverged at t = 0.2728 s and the step size underflowed.
+#[test]
+fn radau5_refactors_after_a_rejected_step() {
+    let text = format!(
+        "{}\n[[base.disturbance]]\nchannel = \"rotation_rate\"\nspectrum = \"peak\"\n\
+         centre = 2.0\nbandwidth = 0.5\nrms = 0.05\nseed = 1641586476595962205\n",
+        example("lugre-arm")
+    );
+    let model = load_str(&text, "lugre-disturbed.toml").unwrap();
+    assert_eq!(model.solver.method, Method::Radau5);
+    let options = spacearm::SimOptions {
+        output: spacearm::Output::Ender,
+    };
+    let sim = spacearm::simulate_with(&model, &options, &mut |_| true).expect("RADAU5 runs");
+    // and it is the same motion as DOP853's (the example's tolerance: rtol 1e-8)
+    let mut explicit = model.clone();
+    explicit.solver.method = Method::Dop853;
+    let reference = spacearm::simulate_with(&explicit, &options, &mut |_| true).unwrap();
+    let gap = ender_gap(&sim, &reference);
+    assert!(gap < 1e-7, "RADAU5 and DOP853 differ by {gap:e} m");
+}
