@@ -87,7 +87,7 @@ fn radau5_agrees_with_dop853_on_the_paper_cases() {
 
 #[test]
 fn radau5_takes_far_fewer_evaluations_on_stiff_joints() {
-    // Measured at rtol 1e-6: RADAU5 334 steps, 4357 evaluations (Jacobians included); DOP853
+    // Measured at rtol 1e-6: RADAU5 332 steps, 4292 evaluations (Jacobians included); DOP853
     // 12 551 steps (its stability limit, whatever the tolerance), 153 834 evaluations.
     // the reference: RADAU5 at rtol 1e-12, checked against DOP853 at 1e-9 (DOP853 at 1e-10
     // stops with a step too small at the pulse's start, 0.5 s)
