@@ -168,6 +168,26 @@ fn the_two_mass_slews_modes_on_a_prescribed_and_a_free_base() {
     for (got, want) in f.iter().zip([4.14, 12.89, 28.88, 31.27]) {
         assert!((got - want).abs() < 0.005, "{f:?}");
     }
+    // docs/model.md §9: damping on the motors alone moves mode 1's poles above its f_n
+    let first = &spacearm::modes::modal_analysis(&fixed, Linearization::Tangent, Attached::Bare)
+        .unwrap()
+        .modes[0];
+    assert!(
+        (first.damped_frequency_hz - 4.92).abs() < 0.005,
+        "{first:?}"
+    );
+    let pole = first.poles[0].norm() / (2.0 * std::f64::consts::PI);
+    assert!((pole - 5.12).abs() < 0.005, "{pole}");
+    // near the arm's with its springs anchored at rest (no motors, no drives)
+    let mut anchored = fixed.clone();
+    for j in &mut anchored.joints {
+        (j.motor, j.drive) = (None, None);
+    }
+    assert!(
+        (freqs(&anchored)[0] - 5.32).abs() < 0.005,
+        "{:?}",
+        freqs(&anchored)
+    );
     // on the 180 kg spacecraft of scenarios/free-floating/ (I_B = 21.56 kg·m², mount 0.4826 m)
     // the base recoils: every mode a little higher (4.26, 12.94, 28.90, 31.30 Hz)
     let text = std::fs::read_to_string(&path).unwrap();
