@@ -655,10 +655,15 @@ impl Selection {
     /// groups that do not apply to it — `motors` without a `[joint.motor]`, `bristles` without
     /// LuGre friction.
     pub fn full(model: &crate::Model) -> Selection {
-        let motors = model.joints.iter().any(|j| j.motor.is_some());
-        let bristles = model.joints.iter().any(|j| {
-            j.friction.has_state() || j.motor.as_ref().is_some_and(|m| m.friction.has_state())
-        });
+        use crate::joint_states::JointState;
+        // the groups of the joints' own states, from the one list of them
+        let layout = crate::joint_states::layout(model);
+        let motors = layout
+            .iter()
+            .any(|s| matches!(s, JointState::MotorAngle(_)));
+        let bristles = layout
+            .iter()
+            .any(|s| matches!(s, JointState::Bristle(_) | JointState::MotorBristle(_)));
         Selection::new(model.n(), |c| match c.group {
             Group::Motors => motors,
             Group::Bristles => bristles,
