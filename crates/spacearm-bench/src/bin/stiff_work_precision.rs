@@ -1,6 +1,7 @@
 //! Work-precision of the implicit RADAU5 against DOP853 on a non-stiff case (the paper's E1-I1)
 //! and two stiff ones (`scenarios/examples/stiff-joints.toml`, and the LuGre friction of
-//! `scenarios/examples/lugre-arm.toml` with its bristle stiffness σ₀ = 1e4 N·m/rad), as CSV.
+//! `scenarios/examples/lugre-arm.toml` with its bristle stiffness σ₀ = 1e4 N·m/rad, and with
+//! σ₀ = 1e5 and 1e6 at both joints: `lugre-arm-s1e5`, `lugre-arm-s1e6`), as CSV.
 //!
 //! ```text
 //! cargo run --release -p spacearm-bench --bin stiff_work_precision [-- --repeats N]
@@ -15,7 +16,9 @@
 //! `error_m` is the largest ender-displacement error over the whole run against the case's
 //! reference (E1-I1: DOP853 at rtol 1e-13 with steps ≤ 1e-4 s, `spacearm_bench::reference`;
 //! stiff joints: RADAU5 at rtol 1e-12, checked in `tests/stiff.rs` against DOP853; LuGre:
-//! RADAU5 at rtol 1e-12, checked in `tests/examples.rs` against DOP853), `rhs_evals`
+//! RADAU5 at rtol 1e-12, checked in `tests/examples.rs` against DOP853 at σ₀ = 1e4; at the
+//! larger σ₀ RADAU5 at rtol 1e-12 too, and the DOP853 rows' agreement with it is the check),
+//! `rhs_evals`
 //! the right-hand-side evaluations (RADAU5's finite-difference Jacobians included), `time_s`
 //! the median wall time of `N` runs (default 5). A setting that fails is reported on stderr.
 
@@ -60,10 +63,25 @@ fn main() -> ExitCode {
     let lugre = example("lugre-arm");
     let lugre_reference = spacearm::simulate(&bench::with_tolerance(&lugre, Method::Radau5, 1e-12))
         .expect("the LuGre reference run succeeds");
+    let stiffer = |sigma0: f64| {
+        let mut m = lugre.clone();
+        for j in &mut m.joints {
+            if let spacearm::Friction::Lugre { sigma0: s, .. } = &mut j.friction {
+                *s = sigma0;
+            }
+        }
+        let reference = spacearm::simulate(&bench::with_tolerance(&m, Method::Radau5, 1e-12))
+            .expect("the LuGre reference run succeeds");
+        (reference, m)
+    };
+    let (s1e5_reference, s1e5) = stiffer(1e5);
+    let (s1e6_reference, s1e6) = stiffer(1e6);
     let cases = [
         ("E1-I1", bench::reference(&paper), paper),
         ("stiff-joints", stiff_reference, stiff),
         ("lugre-arm", lugre_reference, lugre),
+        ("lugre-arm-s1e5", s1e5_reference, s1e5),
+        ("lugre-arm-s1e6", s1e6_reference, s1e6),
     ];
     println!("case,method,rtol,error_m,rhs_evals,steps,time_s");
     for (name, reference, model) in &cases {
