@@ -17,7 +17,7 @@
 //! k_13 = f(t + h, y_1)                                after acceptance only
 //! ```
 //!
-//! ## Error norm (Hairer's, over all n components)
+//! ## Error norm (Hairer's, over the n components under error control)
 //!
 //! ```text
 //! sk_i = atol_i + rtol_i · max(|y_i|, |y_1,i|)
@@ -25,6 +25,11 @@
 //! E3   = Σ_i (Σ_j e3_j k_j,i / sk_i)²               e3 = b − b̂: 3rd-order embedded error weights
 //! err  = |h| · E5 / sqrt(n · (E5 + 0.01 E3))          (err = 0 when E5 = E3 = 0)
 //! ```
+//!
+//! Components with rtol 0 and atol ≥ [`UNCONTROLLED`] ride along: their terms in E5, E3 vanish
+//! (divided by 1e30) and they are not counted in n, so they change no step (Hairer's n counts
+//! every component; here that would make the energy works, integrated only when their columns
+//! are asked for, change the motion).
 //!
 //! ## Step-size control (Hairer's defaults for DOP853)
 //!
@@ -307,8 +312,9 @@ const D: [[f64; 12]; 4] = [
 pub struct Settings<'a> {
     /// rtol_i, one per component (≥ 0).
     pub rtol: &'a [f64],
-    /// atol_i, one per component (> 0 where rtol_i = 0); a huge value (1e30) takes a component
-    /// out of the error control.
+    /// atol_i, one per component (> 0 where rtol_i = 0); [`UNCONTROLLED`] with rtol_i = 0 takes a
+    /// component out of the error control: it neither steers the step nor counts in the n of
+    /// the error norm, so adding such components (the energy works) leaves the steps unchanged.
     pub atol: &'a [f64],
     /// The largest step h_max (in units of t), > 0.
     pub h_max: f64,
@@ -317,6 +323,22 @@ pub struct Settings<'a> {
     pub h_initial: f64,
     /// The largest number of steps, accepted plus rejected.
     pub max_steps: usize,
+}
+
+/// The atol (with rtol 0) of a component that rides along out of error control.
+pub const UNCONTROLLED: f64 = 1e30;
+
+impl Settings<'_> {
+    /// The number of components under error control: all but those with rtol 0 and atol
+    /// [`UNCONTROLLED`] or more (at least 1).
+    pub fn controlled(&self) -> usize {
+        self.rtol
+            .iter()
+            .zip(self.atol)
+            .filter(|&(&r, &a)| !(r == 0.0 && a >= UNCONTROLLED))
+            .count()
+            .max(1)
+    }
 }
 
 /// Counters of one [`Dop853::solve`].
@@ -485,6 +507,7 @@ impl<S: StateVec> Dop853<S> {
             self.hinit(f, t, settings)
         };
 
+        let controlled = settings.controlled();
         let mut control = StepControl::new();
         let mut last = false;
         let mut steps = 0;
@@ -501,7 +524,7 @@ impl<S: StateVec> Dop853<S> {
             self.stages(f, t, h);
             stats.evaluations += 11;
             // y_1 and err
-            let err = self.solution_and_error(h, settings.rtol, settings.atol);
+            let err = self.solution_and_error(h, settings.rtol, settings.atol, controlled);
             if !err.is_finite() {
                 return Err(SimError::NonFinite {
                     time: t,
@@ -633,8 +656,9 @@ impl<S: StateVec> Dop853<S> {
         stage(self, f, t, h, 11, &A12);
     }
 
-    /// y_1 = y + h Σ b_j k_j into `self.y1`, and the error norm err of the module docs.
-    fn solution_and_error(&mut self, h: f64, rtol: &[f64], atol: &[f64]) -> f64 {
+    /// y_1 = y + h Σ b_j k_j into `self.y1`, and the error norm err of the module docs over the
+    /// `controlled` components under error control ([`Settings::controlled`]).
+    fn solution_and_error(&mut self, h: f64, rtol: &[f64], atol: &[f64], controlled: usize) -> f64 {
         let n = self.y.as_ref().len();
         let (y, y1) = (self.y.as_ref(), self.y1.as_mut());
         let (mut e5, mut e3) = (0.0, 0.0);
@@ -652,12 +676,12 @@ impl<S: StateVec> Dop853<S> {
             e5 += (s5 / sk).powi(2);
             e3 += (s3 / sk).powi(2);
         }
-        // err = |h| E5 / sqrt(n (E5 + 0.01 E3))
+        // err = |h| E5 / sqrt(n (E5 + 0.01 E3)), n the components under error control
         let mut deno = e5 + 0.01 * e3;
         if deno <= 0.0 {
             deno = 1.0;
         }
-        h.abs() * e5 * (1.0 / (n as f64 * deno)).sqrt()
+        h.abs() * e5 * (1.0 / (controlled as f64 * deno)).sqrt()
     }
 
     /// r_0..r_7 of the step just accepted (y, y_1, k_1..k_13 in place): k_14..k_16, 3 evaluations.

@@ -307,3 +307,46 @@ fn radau5_converges_at_order_5() {
         assert!((order - 5.0).abs() < 0.3, "order {order} from {runs:?}");
     }
 }
+
+/// The motion does not depend on the columns asked for: with energy columns the works of the
+/// energy balance are integrated with the motion, without them not (DOP853, RK4), or always
+/// (DOPRI5 and RADAU5, whose error norm averages over every component). Bit for bit, for every
+/// method, on a prescribed base with a pulse, a free base, and LuGre joints (joint states).
+#[test]
+fn the_motion_is_the_same_whatever_the_columns() {
+    let dir = format!("{}/../../scenarios", env!("CARGO_MANIFEST_DIR"));
+    for case in [
+        "paper/E1-I1",
+        "free-floating/E2-I3",
+        "examples/lugre-arm",
+    ] {
+        let base = spacearm::load(&format!("{dir}/{case}.toml")).unwrap();
+        for method in ["dop853", "dopri5", "rk4", "radau5"] {
+            let mut model = base.clone();
+            model.duration = model.duration.min(1.0);
+            model.solver.method = spacearm::Method::from_name(method).unwrap();
+            if method == "rk4" {
+                model.solver.step = 1e-4;
+            }
+            let run = |output: Output| {
+                simulate_with(&model, &SimOptions { output }, &mut |_| true)
+                    .unwrap_or_else(|e| panic!("{case} {method}: {e}"))
+            };
+            let (full, ender) = (run(Output::Full), run(Output::Ender));
+            for c in ["theta1", "theta2_dot", "ender_dx", "ender_dy"] {
+                let (a, b) = (
+                    full.trajectory.column(c).unwrap(),
+                    ender.trajectory.column(c).unwrap(),
+                );
+                assert!(
+                    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                    "{case} {method}: {c} differs with the columns"
+                );
+            }
+            assert_eq!(
+                full.stats.accepted_steps, ender.stats.accepted_steps,
+                "{case} {method}"
+            );
+        }
+    }
+}

@@ -36,7 +36,13 @@ impl Tolerances {
                 .map(|i| if i < n2 { model.solver.rtol } else { 0.0 })
                 .collect(),
             atol: (0..dim)
-                .map(|i| if i < n2 { model.solver.atol } else { 1e30 })
+                .map(|i| {
+                    if i < n2 {
+                        model.solver.atol
+                    } else {
+                        dop853::UNCONTROLLED
+                    }
+                })
                 .collect(),
             rtol_implicit: vec![model.solver.rtol; dim],
         }

@@ -36,7 +36,7 @@ mod run;
 
 use crate::columns::{ENDER, Selection};
 use crate::error::{ModelError, SimError};
-use crate::model::Model;
+use crate::model::{Method, Model};
 use crate::state::StateVec;
 
 use pieces::pieces;
@@ -264,7 +264,7 @@ fn run_at(
     }
     // energy columns integrate the works too (2D + 4 components, D = N for a prescribed base,
     // N + 3 for a free one)
-    let works = selection.needs() >= crate::columns::Stage::Energy;
+    let works = integrates_works(model, &selection);
     let len = 2 * model.dof()
         + crate::joint_states::count(model)
         + if works { crate::energy::WORKS } else { 0 };
@@ -296,4 +296,16 @@ fn run_pieces<S: StateVec>(
         run.advance(&piece, progress)?;
     }
     Ok(run.finish())
+}
+
+/// Whether a run of `model` with `selection` integrates the works of the energy balance
+/// (W_load, W_base, W_drive, D_friction) with the motion: when energy columns are selected,
+/// and always with DOPRI5 and RADAU5. Those methods (from `differential-equations`) average
+/// their error norm over every component, so the works, although out of error control, would
+/// change their steps, and the motion would depend on the columns chosen. spacearm's DOP853
+/// counts only the components under error control and RK4 takes fixed steps: there the works
+/// are integrated only when needed, and the motion is the same whatever the columns.
+pub(crate) fn integrates_works(model: &Model, selection: &Selection) -> bool {
+    selection.needs() >= crate::columns::Stage::Energy
+        || matches!(model.solver.method, Method::Dopri5 | Method::Radau5)
 }

@@ -1,7 +1,7 @@
 //! One run's state between pieces and the named steps of the pipeline in [`super::run_pieces`].
 
 use crate::capture;
-use crate::columns::{Selection, Stage};
+use crate::columns::Selection;
 use crate::dop853::{Dop853, Stats};
 use crate::dynamics::forward;
 use crate::energy::{kinetic_energy_of, mechanical_energy};
@@ -23,7 +23,7 @@ pub(super) struct Run<'a, S> {
     selection: Selection,
     rhs: Rhs<'a>,
     /// The integrated state at the start of the next piece: θ, θ̇ (a free base: q, q̇), the
-    /// joints' own states and, when energy columns are selected, the works W_load, W_base,
+    /// joints' own states and, when they are integrated (`integrates_works`), the works W_load, W_base,
     /// W_drive, D_friction.
     y: Vec<f64>,
     /// The output sample times (t_k = k / output_rate, or the caller's of `simulate_at`).
@@ -48,7 +48,7 @@ impl<'a, S: StateVec> Run<'a, S> {
         selection: Selection,
         times: Vec<f64>,
     ) -> Result<Self, SimError> {
-        let works = if selection.needs() >= Stage::Energy {
+        let works = if super::integrates_works(model, &selection) {
             crate::energy::WORKS
         } else {
             0
