@@ -316,7 +316,7 @@ fn radau5_converges_at_order_5() {
 fn the_motion_is_the_same_whatever_the_columns() {
     let dir = format!("{}/../../scenarios", env!("CARGO_MANIFEST_DIR"));
     for case in ["paper/E1-I1", "free-floating/E2-I3", "examples/lugre-arm"] {
-        let base = spacearm::load(&format!("{dir}/{case}.toml")).unwrap();
+        let base = spacearm::load(format!("{dir}/{case}.toml")).unwrap();
         for method in ["dop853", "dopri5", "rk4", "radau5"] {
             let mut model = base.clone();
             model.duration = model.duration.min(1.0);
