@@ -9,7 +9,7 @@ use crate::PlotError;
 use crate::chart::{Entry, Key, Margins, draw_legend, draw_title};
 use crate::render::{DrawFailure, Figure, Surface, check_path, render};
 use crate::style::{self, GRID_CELL, GRID_HEADER, GRID_HEADER_NO_LEGEND, GRID_TITLE, PANEL};
-use crate::time_series::{Event, Extras, Labels, Prepared, Series, draw_lines, prepare, ranges};
+use crate::time_series::{Event, Extras, Labels, Lines, Series, draw_lines, prepare};
 
 /// One small chart of a [`grid`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -38,7 +38,7 @@ pub struct GridStyle {
 struct Grid<'s> {
     title: &'s str,
     panels: &'s [Panel],
-    prepared: Vec<Vec<Prepared>>,
+    prepared: Vec<Lines>,
     names: Vec<String>,
     rows: usize,
     columns: usize,
@@ -55,7 +55,7 @@ impl Grid<'_> {
         let members = row * self.columns..((row + 1) * self.columns).min(self.prepared.len());
         self.prepared[members]
             .iter()
-            .filter_map(|p| ranges(p).map(|r| r.1))
+            .filter_map(|p| p.ranges.map(|r| r.1))
             .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
     }
 
@@ -174,7 +174,7 @@ pub fn grid_with_style(
             style::series_colour(i)
         })?);
     }
-    if prepared.iter().all(|p| ranges(p).is_none()) {
+    if prepared.iter().all(|p| p.ranges.is_none()) {
         return Err(PlotError::NoFiniteData {
             what: format!("grid \"{title}\""),
         });

@@ -81,19 +81,16 @@ pub(crate) fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError>
     };
     match format {
         Format::Png => {
-            // draw into memory first, so a failed drawing leaves no half-drawn file behind
-            let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+            // draw into memory first, so a failed drawing leaves no half-drawn file behind; the
+            // buffer starts white, which is what `draw_on`'s fill would paint
+            let mut rgb = vec![255u8; size.0 as usize * size.1 as usize * 3];
             {
                 let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-                draw_on(&root, figure, Surface::Raster).map_err(failed)?;
+                figure.draw(&root, Surface::Raster).map_err(failed)?;
                 root.present().map_err(|e| failed(e.into()))?;
             }
-            // plotters encodes the buffer as PNG and writes the file in `present`
-            let mut file = BitMapBackend::new(path, size);
-            file.blit_bitmap((0, 0), size, &rgb)
-                .map_err(|e| failed(DrawFailure(e.to_string())))?;
-            file.present()
-                .map_err(|e| failed(DrawFailure(e.to_string())))?;
+            let png = encode_png(&rgb, size).map_err(|e| failed(DrawFailure(e.to_string())))?;
+            write(path, &png)?;
         }
         Format::Svg => {
             let mut svg = String::new();
@@ -105,13 +102,36 @@ pub(crate) fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError>
             // plotters-svg 0.3.7 writes embedded bitmaps as `data:png;base64,…`, which
             // browsers reject; the media type is `image/png`.
             let svg = svg.replace("href=\"data:png;base64,", "href=\"data:image/png;base64,");
-            std::fs::write(path, svg).map_err(|source| PlotError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            write(path, svg.as_bytes())?;
         }
     }
     Ok(())
+}
+
+/// Writes `bytes` to `path`.
+fn write(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
+    std::fs::write(path, bytes).map_err(|source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The PNG file of an RGB buffer: 8-bit RGB, fdeflate's fast compression, each row's filter
+/// chosen adaptively (png's heuristic) — the settings plotters' `present` used through
+/// `image` 0.24, so the files are the same bytes as when plotters wrote them, without its
+/// second buffer and copy.
+fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
+    let mut bytes = Vec::with_capacity(rgb.len() / 8);
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::FilterType::Sub);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(bytes)
 }
 
 fn draw_on<DB: DrawingBackend>(
@@ -121,4 +141,52 @@ fn draw_on<DB: DrawingBackend>(
 ) -> Result<(), DrawFailure> {
     root.fill(&WHITE)?;
     figure.draw(root, surface)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A few lines, a filled rectangle and text: rows that repeat, rows that change.
+    struct Sample;
+
+    impl Figure for Sample {
+        fn size(&self) -> (u32, u32) {
+            (320, 200)
+        }
+
+        fn draw<DB: DrawingBackend>(
+            &self,
+            root: &DrawingArea<DB, Shift>,
+            _surface: Surface,
+        ) -> Result<(), DrawFailure> {
+            root.draw(&Rectangle::new([(20, 20), (120, 90)], BLUE.filled()))?;
+            let wave: Vec<(i32, i32)> = (0..300)
+                .map(|x| (10 + x, 140 + (40.0 * (f64::from(x) / 17.0).sin()) as i32))
+                .collect();
+            root.draw(&PathElement::new(wave, RED.stroke_width(1)))?;
+            let font = ("sans-serif", 16).into_font();
+            root.draw(&Text::new("spacearm", (180, 30), font))?;
+            Ok(())
+        }
+    }
+
+    // `render` encodes the PNG itself (skipping plotters' second buffer); the file must be the
+    // one plotters' own `present` writes through `image`, byte for byte
+    #[test]
+    fn png_files_are_the_bytes_plotters_writes() {
+        font::ensure_registered().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let ours = dir.path().join("ours.png");
+        render(&ours, &Sample).unwrap();
+        let theirs = dir.path().join("theirs.png");
+        {
+            let root = BitMapBackend::new(&theirs, Sample.size()).into_drawing_area();
+            draw_on(&root, &Sample, Surface::Raster).unwrap();
+            root.present().unwrap();
+        }
+        let (a, b) = (std::fs::read(ours).unwrap(), std::fs::read(theirs).unwrap());
+        assert!(a.len() > 100);
+        assert!(a == b, "{} bytes against plotters' {}", a.len(), b.len());
+    }
 }

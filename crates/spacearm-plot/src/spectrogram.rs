@@ -352,16 +352,18 @@ pub fn spectrogram(
             }
             // 10·log10 v; v ≤ 0 is −∞ (drawn at the floor), non-finite v has no value; only
             // the visible bins (those above the frequency cut are never drawn)
-            values
-                .iter()
-                .enumerate()
-                .map(|(k, &v)| match v {
-                    _ if k % nf >= visible_bins => f64::NAN,
-                    v if v > 0.0 && v.is_finite() => 10.0 * v.log10(),
-                    v if v.is_finite() => f64::NEG_INFINITY,
-                    _ => f64::NAN,
-                })
-                .collect()
+            let db = |v: f64| match v {
+                v if v > 0.0 && v.is_finite() => 10.0 * v.log10(),
+                v if v.is_finite() => f64::NEG_INFINITY,
+                _ => f64::NAN,
+            };
+            let mut shown = Vec::with_capacity(values.len());
+            for row in values.chunks_exact(nf) {
+                let (visible, hidden) = row.split_at(visible_bins);
+                shown.extend(visible.iter().map(|&v| db(v)));
+                shown.extend(hidden.iter().map(|_| f64::NAN));
+            }
+            shown
         }
     };
     let visible = (0..nt).flat_map(|t| shown[t * nf..t * nf + visible_bins].iter().copied());

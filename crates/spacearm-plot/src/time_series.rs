@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use crate::PlotError;
-use crate::axis::{Scale, finite_range, padded};
+use crate::axis::{Scale, padded};
 use crate::chart::{AxisData, Entry, Key, Margins, draw_legend, draw_title, xy_chart};
 use crate::polyline::finite_runs;
 use crate::render::{DrawFailure, Figure, Surface, check_path, render};
@@ -75,12 +75,21 @@ pub(crate) struct Prepared {
     pub runs: Vec<Vec<(f64, f64)>>,
 }
 
+/// The series of one chart, prepared, with their ranges ([`ranges`]) found once: a figure
+/// draws them twice or more (PNG and SVG; a grid's shared rows).
+#[derive(Debug, Clone)]
+pub(crate) struct Lines {
+    pub series: Vec<Prepared>,
+    /// The x range (exact) and y range (padded 5 %) of all runs, if any point is finite.
+    pub ranges: Option<((f64, f64), (f64, f64))>,
+}
+
 /// Checks lengths and splits each series into finite runs; `colour_of(i, name)` picks colours.
 pub(crate) fn prepare(
     series: &[Series],
     mut colour_of: impl FnMut(usize, &str) -> RGBColor,
-) -> Result<Vec<Prepared>, PlotError> {
-    series
+) -> Result<Lines, PlotError> {
+    let series = series
         .iter()
         .enumerate()
         .map(|(i, s)| {
@@ -97,14 +106,26 @@ pub(crate) fn prepare(
                 runs: finite_runs(&s.x, &s.y),
             })
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    let ranges = ranges(&series);
+    Ok(Lines { series, ranges })
 }
 
 /// The x range (exact) and y range (padded 5 %) of all runs, if any point is finite.
-pub(crate) fn ranges(prepared: &[Prepared]) -> Option<((f64, f64), (f64, f64))> {
-    let points = || prepared.iter().flat_map(|p| p.runs.iter().flatten());
-    let xr = finite_range(points().map(|p| p.0))?;
-    let yr = finite_range(points().map(|p| p.1))?;
+fn ranges(prepared: &[Prepared]) -> Option<((f64, f64), (f64, f64))> {
+    // one pass over the points in order, the fold of `finite_range` on each coordinate
+    let (mut xr, mut yr): (Option<(f64, f64)>, Option<(f64, f64)>) = (None, None);
+    for run in prepared.iter().flat_map(|p| &p.runs) {
+        for &(x, y) in run {
+            if x.is_finite() {
+                xr = Some(xr.map_or((x, x), |(lo, hi)| (lo.min(x), hi.max(x))));
+            }
+            if y.is_finite() {
+                yr = Some(yr.map_or((y, y), |(lo, hi)| (lo.min(y), hi.max(y))));
+            }
+        }
+    }
+    let (xr, yr) = (xr?, yr?);
     let xr = if xr.1 > xr.0 {
         xr
     } else {
@@ -120,18 +141,18 @@ pub(crate) struct Labels<'s> {
     pub y: &'s str,
 }
 
-/// Draws the axes and lines of `prepared` on `area`; with no finite point, empty axes and a
+/// Draws the axes and lines of `lines` on `area`; with no finite point, empty axes and a
 /// note.
 pub(crate) fn draw_lines<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    prepared: &[Prepared],
+    lines: &Lines,
     labels: Labels,
     theme: &Theme,
     margins: Margins,
     surface: Surface,
     extras: Extras<'_>,
 ) -> Result<(), DrawFailure> {
-    let found = ranges(prepared);
+    let found = lines.ranges;
     let (xr, yr) = found.unwrap_or(((0.0, 1.0), (0.0, 1.0)));
     let yr = extras.y_range.unwrap_or(yr);
     let x = AxisData {
@@ -186,7 +207,7 @@ pub(crate) fn draw_lines<DB: DrawingBackend>(
             .plotting_area()
             .draw(&Text::new(e.label.clone(), at, label_style.clone()))?;
     }
-    for p in prepared {
+    for p in &lines.series {
         let style = p.colour.stroke_width(theme.line_width);
         for run in &p.runs {
             framed.line(run, style)?;
@@ -215,7 +236,7 @@ pub(crate) fn legend_entries(prepared: &[Prepared]) -> Vec<Entry> {
 struct TimeSeries<'s> {
     title: &'s str,
     labels: Labels<'s>,
-    prepared: Vec<Prepared>,
+    lines: Lines,
     events: &'s [Event],
 }
 
@@ -230,7 +251,7 @@ impl Figure for TimeSeries<'_> {
         surface: Surface,
     ) -> Result<(), DrawFailure> {
         let mut top = draw_title(root, self.title, FIGURE.title, 14)? + 8;
-        let entries = legend_entries(&self.prepared);
+        let entries = legend_entries(&self.lines.series);
         if !entries.is_empty() {
             top += draw_legend(root, &entries, FIGURE.legend, top)? + 4;
         }
@@ -247,7 +268,7 @@ impl Figure for TimeSeries<'_> {
         };
         draw_lines(
             root,
-            &self.prepared,
+            &self.lines,
             self.labels,
             &FIGURE,
             margins,
@@ -297,8 +318,8 @@ pub fn time_series_with_events(
             what: "series".into(),
         });
     }
-    let prepared = prepare(series, |i, _| style::series_colour(i))?;
-    if ranges(&prepared).is_none() {
+    let lines = prepare(series, |i, _| style::series_colour(i))?;
+    if lines.ranges.is_none() {
         return Err(PlotError::NoFiniteData {
             what: format!("time series \"{title}\""),
         });
@@ -309,7 +330,7 @@ pub fn time_series_with_events(
             x: x_label,
             y: y_label,
         },
-        prepared,
+        lines,
         events,
     };
     render(path, &figure)
