@@ -108,19 +108,24 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
 
     let (summaries, free_summaries) = run_with_bar(&cases, &free_cases, staging.path(), args)?;
 
-    // the overview figure and the report
+    // the overview figure and the report, side by side (the report's fits are the longer)
     interrupt::check()?;
     let models: Vec<&Model> = cases.iter().map(|c| &c.model).collect();
-    draw_overview(staging.path(), &cases, &models, &summaries)?;
-    interrupt::check()?;
     let free_models: Vec<&Model> = free_cases.iter().map(|c| &c.model).collect();
-    crate::report::write(
-        staging.path(),
-        &models,
-        &summaries,
-        (&free_models, &free_summaries),
-    )
-    .failure()?;
+    let (overview, report) = std::thread::scope(|scope| {
+        let overview = scope.spawn(|| draw_overview(staging.path(), &cases, &models, &summaries));
+        let report = crate::report::write(
+            staging.path(),
+            &models,
+            &summaries,
+            (&free_models, &free_summaries),
+        );
+        (overview.join(), report)
+    });
+    // the overview's failure first, as when it was drawn first
+    overview.unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
+    interrupt::check()?;
+    report.failure()?;
     let index_cases: Vec<_> = summaries
         .iter()
         .zip(&cases)
