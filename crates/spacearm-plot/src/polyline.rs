@@ -6,6 +6,14 @@
 
 /// Splits the points (x_i, y_i) into runs of consecutive finite points.
 pub(crate) fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    // the common case, every point finite: one run of all of them, built in one pass
+    if x.iter().chain(y).all(|v| v.is_finite()) {
+        return if x.is_empty() || y.is_empty() {
+            Vec::new()
+        } else {
+            vec![x.iter().copied().zip(y.iter().copied()).collect()]
+        };
+    }
     let mut runs = Vec::new();
     let mut run = Vec::new();
     for (&xi, &yi) in x.iter().zip(y) {
