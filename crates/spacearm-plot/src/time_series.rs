@@ -114,7 +114,8 @@ pub(crate) fn prepare(
 /// The x range (exact) and y range (padded 5 %) of all runs, if any point is finite.
 fn ranges(prepared: &[Prepared]) -> Option<((f64, f64), (f64, f64))> {
     // one pass over the points in order, the fold of `finite_range` on each coordinate
-    let (mut xr, mut yr): (Option<(f64, f64)>, Option<(f64, f64)>) = (None, None);
+    let mut xr: Option<(f64, f64)> = None;
+    let mut yr = xr;
     for run in prepared.iter().flat_map(|p| &p.runs) {
         for &(x, y) in run {
             if x.is_finite() {
