@@ -108,13 +108,14 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
 
     let (summaries, free_summaries) = run_with_bar(&cases, &free_cases, staging.path(), args)?;
 
-    // the overview figure and the report, side by side (the report's fits are the longer)
+    // the overview figure drawn while the report is built (its fits are the longer part);
+    // the report is written once the figure it embeds is there
     interrupt::check()?;
     let models: Vec<&Model> = cases.iter().map(|c| &c.model).collect();
     let free_models: Vec<&Model> = free_cases.iter().map(|c| &c.model).collect();
     let (overview, report) = std::thread::scope(|scope| {
         let overview = scope.spawn(|| draw_overview(staging.path(), &cases, &models, &summaries));
-        let report = crate::report::write(
+        let report = crate::report::build(
             staging.path(),
             &models,
             &summaries,
@@ -125,7 +126,7 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
     // the overview's failure first, as when it was drawn first
     overview.unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
     interrupt::check()?;
-    report.failure()?;
+    report.failure()?.write(staging.path()).failure()?;
     let index_cases: Vec<_> = summaries
         .iter()
         .zip(&cases)

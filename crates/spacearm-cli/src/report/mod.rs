@@ -79,28 +79,44 @@ pub fn overview_title(models: &[&Model]) -> &'static str {
     }
 }
 
-/// Write `report.md` and `report.html` into `dir`, which already holds the case folders and
-/// `overview.png`; with free-floating cases (`free`: their models and data, `paper --free`) the
-/// report ends with their comparison with the prescribed base ([`free::section`]), whose figure
-/// is drawn into `dir` too.
-pub fn write(
+/// The report's content, built before it is written (so that the overview figure, which
+/// `report.html` embeds, can be drawn meanwhile).
+pub struct Report {
+    blocks: Vec<Block>,
+    title: &'static str,
+}
+
+/// Build the report of the cases in `dir` (which holds the case folders): the paper's
+/// reproduction report when every case is one of the paper's own scenarios, else a general
+/// one; with free-floating cases (`free`: their models and data, `paper --free`) it ends with
+/// their comparison with the prescribed base ([`free::section`]), whose figure is drawn into
+/// `dir` here.
+pub fn build(
     dir: &Path,
     models: &[&Model],
     cases: &[CaseData],
     free: (&[&Model], &[CaseData]),
-) -> Result<()> {
+) -> Result<Report> {
     let (mut blocks, title) = if is_paper_run(models) {
         (paper::build(models, cases)?, "spacearm reproduction report")
     } else {
         (general::build(models, cases)?, "spacearm report")
     };
     blocks.extend(free::section(dir, models, cases, free.0, free.1)?);
-    let md = dir.join("report.md");
-    std::fs::write(&md, render::markdown(&blocks))
-        .with_context(|| format!("cannot write `{}`", md.display()))?;
-    let html = render::html(&blocks, dir, title)?;
-    let path = dir.join("report.html");
-    std::fs::write(&path, html).with_context(|| format!("cannot write `{}`", path.display()))
+    Ok(Report { blocks, title })
+}
+
+impl Report {
+    /// Write `report.md` and `report.html` into `dir`, which must hold `overview.png` by now
+    /// (`report.html` embeds every figure).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let md = dir.join("report.md");
+        std::fs::write(&md, render::markdown(&self.blocks))
+            .with_context(|| format!("cannot write `{}`", md.display()))?;
+        let html = render::html(&self.blocks, dir, self.title)?;
+        let path = dir.join("report.html");
+        std::fs::write(&path, html).with_context(|| format!("cannot write `{}`", path.display()))
+    }
 }
 
 /// x (m) in mm with three decimals.
