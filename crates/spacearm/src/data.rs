@@ -125,6 +125,10 @@ pub struct Data {
     /// The joint states in the order of the integrated state ([`crate::joint_states::layout`]);
     /// set by [`Data::new`].
     pub joint_states: Vec<JointState>,
+    /// No joint has a drive, a motor or a LuGre state (the paper's joints): spring and
+    /// friction only, which `dynamics::joint_torques` computes without the other cases' tests;
+    /// set by [`Data::new`].
+    pub plain_joints: bool,
     /// θ_m (N, rad): motor angles; at a joint without a motor its `rest_angle` (the spring's
     /// locked end), set by [`Data::new`] and never changed.
     pub motor_q: Vec<f64>,
@@ -312,6 +316,10 @@ impl Data {
             tau_load: vec![0.0; n],
             tau_drive: vec![0.0; n],
             joint_states: crate::joint_states::layout(model),
+            plain_joints: model
+                .joints
+                .iter()
+                .all(|j| j.drive.is_none() && j.motor.is_none() && !j.friction.has_state()),
             motor_q: model.joints.iter().map(|j| j.rest_angle).collect(),
             motor_v: vec![0.0; n],
             motor_a: vec![0.0; n],

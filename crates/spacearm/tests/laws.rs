@@ -797,3 +797,61 @@ fn power_balance_holds_at_random_states() {
         }
     }
 }
+
+#[test]
+fn plain_joints_take_a_short_path_to_the_same_torques() {
+    // joints without drive, motor or LuGre state (every law of the paper's kind) are computed
+    // without the other cases' tests; forcing the general path must give the same bits
+    let mut r = Rng(17);
+    let paper = model_with(random_links(&mut r, 1)).joints[0]
+        .friction
+        .clone();
+    let friction = [
+        paper,
+        Friction::ViscousCoulomb {
+            viscous: 0.3,
+            coulomb: 0.2,
+            smoothing: 1e-3,
+        },
+        Friction::None,
+    ];
+    for n in 1..=4 {
+        let mut model = model_with(random_links(&mut r, n));
+        for (i, j) in model.joints.iter_mut().enumerate() {
+            j.friction = friction[i % friction.len()].clone();
+            j.rest_angle = r.range(-0.5, 0.5);
+        }
+        let mut plain = Data::new(&model);
+        assert!(plain.plain_joints, "N = {n}: no drive, motor or state");
+        for i in 0..n {
+            plain.q[i] = r.range(-3.0, 3.0);
+            plain.v[i] = r.range(-3.0, 3.0);
+        }
+        let mut general = plain.clone();
+        general.plain_joints = false;
+        dynamics::joint_torques(&model, &mut plain);
+        dynamics::joint_torques(&model, &mut general);
+        for i in 0..n {
+            assert_eq!(
+                plain.tau_spring[i].to_bits(),
+                general.tau_spring[i].to_bits()
+            );
+            assert_eq!(
+                plain.tau_friction[i].to_bits(),
+                general.tau_friction[i].to_bits()
+            );
+            assert_eq!(plain.tau_drive[i].to_bits(), general.tau_drive[i].to_bits());
+        }
+    }
+    // a LuGre joint has a state, so its model is not plain
+    let mut model = model_with(random_links(&mut r, 2));
+    model.joints[1].friction = Friction::Lugre {
+        sigma0: 1e4,
+        sigma1: 10.0,
+        viscous: 0.1,
+        coulomb: 0.5,
+        static_friction: 0.8,
+        stribeck_velocity: 0.01,
+    };
+    assert!(!Data::new(&model).plain_joints);
+}

@@ -166,6 +166,15 @@ pub fn bias(_model: &Model, d: &mut Data) {
 /// (`d.motor_drive`, `d.tau_motor_friction`, `d.motor_bristle_dot`, `d.motor_a`).
 #[inline(always)]
 pub fn joint_torques(model: &Model, d: &mut Data) {
+    if d.plain_joints {
+        // the same torques as below for a joint without drive, motor or state (τ_drive
+        // stays 0, as `Data::new` made it)
+        for (i, j) in model.joints.iter().enumerate() {
+            d.tau_spring[i] = spring::spring_torque(j.stiffness, d.motor_q[i], d.q[i]);
+            d.tau_friction[i] = -j.friction.torque(d.v[i]);
+        }
+        return;
+    }
     let (t, inside) = (d.t, d.piece_time.unwrap_or(d.t));
     for (i, j) in model.joints.iter().enumerate() {
         let (q, v, qm) = (d.q[i], d.v[i], d.motor_q[i]);

@@ -117,11 +117,12 @@ fn motor_power(d: &Data, tau: &[f64]) -> f64 {
 pub(super) fn set_state(d: &mut Data, t: f64, y: &[f64]) {
     let n = d.n;
     d.t = t;
-    // element by element: for a handful of numbers a loop is cheaper than a call to memcpy
-    let (yq, yv) = y[..2 * n].split_at(n);
-    for ((q, v), (&x, &xd)) in d.q.iter_mut().zip(&mut d.v).zip(yq.iter().zip(yv)) {
-        *q = x;
-        *v = xd;
+    if n == 2 {
+        // the paper's arm: four stores, without a loop or a call to memcpy
+        (d.q[0], d.q[1], d.v[0], d.v[1]) = (y[0], y[1], y[2], y[3]);
+    } else {
+        d.q.copy_from_slice(&y[..n]);
+        d.v.copy_from_slice(&y[n..2 * n]);
     }
     if !d.joint_states.is_empty() {
         let s = d.joint_states.len();
