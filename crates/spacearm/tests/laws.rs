@@ -818,7 +818,7 @@ fn plain_joints_take_a_short_path_to_the_same_torques() {
     for n in 1..=4 {
         let mut model = model_with(random_links(&mut r, n));
         for (i, j) in model.joints.iter_mut().enumerate() {
-            j.friction = friction[i % friction.len()].clone();
+            j.friction = friction[i % friction.len()];
             j.rest_angle = r.range(-0.5, 0.5);
         }
         let mut plain = Data::new(&model);
