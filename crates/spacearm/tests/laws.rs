@@ -803,9 +803,7 @@ fn plain_joints_take_a_short_path_to_the_same_torques() {
     // joints without drive, motor or LuGre state (every law of the paper's kind) are computed
     // without the other cases' tests; forcing the general path must give the same bits
     let mut r = Rng(17);
-    let paper = model_with(random_links(&mut r, 1)).joints[0]
-        .friction
-        .clone();
+    let paper = model_with(random_links(&mut r, 1)).joints[0].friction;
     let friction = [
         paper,
         Friction::ViscousCoulomb {
