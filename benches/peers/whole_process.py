@@ -35,6 +35,8 @@ import time
 
 import numpy as np
 
+import peers  # the problem's MJCF (peers.py is beside this file)
+
 T_END = 60.0
 RATE = 1000.0
 
@@ -84,7 +86,7 @@ angles = [0.0, 0.0]
 rates = [2.0, 2.0]
 """
 
-# The MuJoCo process: peers.py's MJCF, RK4 at a fixed step, every step by `rollout`, the 1 kHz
+# The MuJoCo process: peers.py's MJCF (pasted in as a literal), RK4 at a fixed step, every step by `rollout`, the 1 kHz
 # samples of the ender site written as NPZ.
 MUJOCO_SCRIPT = r'''
 import sys, time
@@ -93,27 +95,9 @@ import numpy as np
 import mujoco
 from mujoco import rollout
 dt, out = float(sys.argv[1]), sys.argv[2]
-MJCF = """
-<mujoco model="peer-2r-viscous">
-  <option timestep="{dt}" gravity="0 0 0" integrator="RK4"/>
-  <worldbody>
-    <body name="link1">
-      <joint name="joint1" type="hinge" axis="0 0 1" stiffness="250" damping="1.9"/>
-      <inertial pos="0.075 0 0" mass="2" diaginertia="0.02 0.02 0.04"/>
-      <body name="link2" pos="0.15 0 0">
-        <joint name="joint2" type="hinge" axis="0 0 1" stiffness="250" damping="1.9"/>
-        <inertial pos="0.075 0 0" mass="2" diaginertia="0.02 0.02 0.04"/>
-        <site name="ender" pos="0.15 0 0"/>
-      </body>
-    </body>
-  </worldbody>
-  <sensor>
-    <framepos name="ender" objtype="site" objname="ender"/>
-  </sensor>
-</mujoco>
-"""
+MJCF = MJCF_TEMPLATE
 t1 = time.perf_counter()
-model = mujoco.MjModel.from_xml_string(MJCF.format(dt=repr(dt)))
+model = mujoco.MjModel.from_xml_string(MJCF.format(dt=repr(dt), integrator="RK4"))
 data = mujoco.MjData(model)
 data.qpos[:] = (0.0, 0.0)
 data.qvel[:] = (2.0, 2.0)
@@ -130,9 +114,11 @@ t2 = time.perf_counter()
 np.savez(out, t=np.arange(len(p)) * 1e-3, ender_dx=p[:, 0] - 0.3, ender_dy=p[:, 1])
 t3 = time.perf_counter()
 print(f"{t1 - t0} {t2 - t1} {t3 - t2}")
-'''.replace("T_END", repr(T_END))
+'''.replace("T_END", repr(T_END)).replace("MJCF_TEMPLATE", repr(peers.MJCF))
 
-# The SciPy process: peers.py's closed-form right-hand side, solve_ivp on the 1 kHz grid.
+# The SciPy process: peers.py's closed-form right-hand side (written out again, so that the
+# process imports only NumPy and SciPy; the check against the reference guards the copy),
+# solve_ivp on the 1 kHz grid.
 SCIPY_SCRIPT = r'''
 import sys, time
 t0 = time.perf_counter()
