@@ -323,8 +323,7 @@ def markdown(rows, info, checks, ratio_tables):
         f"Noise of the repeats, relative to each row's median: interquartile range "
         f"{statistics.median(iqr) * 100:.0f} % in the median row (largest "
         f"{max(iqr) * 100:.0f} %); min-to-max range {statistics.median(rng) * 100:.0f} % in the "
-        f"median row (largest {max(rng) * 100:.0f} %: a burst of the other jobs on the machine "
-        f"during one repeat)."
+        f"median row (largest {max(rng) * 100:.0f} %)."
     )
     lines.append("")
     lines.append("Checks:")

@@ -7,19 +7,23 @@ Run by run.sh after peers.py; by hand (from the repository root, after
         --spacearm target/release/spacearm --doc docs/performance.md \
         --out-csv benches/peers/whole_process.csv
 
-The problem is peers.py's (the paper's 2R arm with k = 250 N·m/rad and viscous friction
-1.9 N·m·s/rad per joint, free vibration from θ = 0, θ̇ = (2, 2) rad/s), simulated for 60 s. Each
-peer is one operating-system process, timed from its start to its exit by the parent
-(`time.perf_counter` around `subprocess.run`), and each does the whole job a user would: read
-its model (spacearm: a scenario TOML; MuJoCo: an MJCF string; SciPy: a Python right-hand side),
-integrate 60 s and write the ender displacement (t, ender_dx, ender_dy) on the 1 kHz grid to an
-NPZ file. spacearm is the `spacearm run` command with `--columns ender_dx,ender_dy --format npz`,
-which also writes its summary (with the run's metrics), the resolved scenario and the manifest.
+The arm is peers.py's (the paper's 2R arm, k = 250 N·m/rad per joint, from θ = 0,
+θ̇ = (2, 2) rad/s, no base motion) with its joint damping lowered from 1.9 to 0.02 N·m·s/rad
+(VISCOUS), so that it rings for the whole 60 s (first mode 5.32 Hz, ζ ≈ 0.0013: about 7 % of
+its amplitude is left at 60 s) instead of coming to rest within 5 s, which would leave the
+adaptive methods 55 s of nearly free steps. Each peer is one operating-system process, timed
+from its start to its exit by the parent (`time.perf_counter` around `subprocess.run`); each
+reads its model (spacearm: a scenario TOML; MuJoCo: an MJCF string; SciPy: a Python right-hand
+side), integrates 60 s and writes the ender displacement (t, ender_dx, ender_dy) on the 1 kHz
+grid to an NPZ file. spacearm is `spacearm run` on a scenario whose `[output]` asks for those
+columns as NPZ; its process does more than the others' (the metrics and modes of
+`summary.json`, the resolved scenario, the manifest).
 
 The error of a run is the largest distance between its ender displacement and the reference's
 over all 60 s (60 001 samples); the reference is spacearm's DOP853 at rtol 1e-13 with steps of at
 most 0.1 ms, cross-checked against SciPy's DOP853 at rtol 1e-13. Repeats are interleaved over the
-settings (round-robin) so that a burst of load spreads over all of them.
+settings (round-robin) so that a burst of load spreads over all of them; spacearm's processes,
+being short, are repeated more often than the others'.
 """
 
 import argparse
@@ -38,7 +42,7 @@ import numpy as np
 import peers  # the problem's MJCF (peers.py is beside this file)
 
 T_END = 60.0
-RATE = 1000.0
+VISCOUS = 0.02  # N·m·s/rad at each joint: peers.py's arm rings (1.9 there)
 
 SCENARIO = """\
 name = "ringing-arm-60s"
@@ -71,20 +75,20 @@ inertia = 0.04
 stiffness = 250.0
 [joint.friction]
 model = "viscous-coulomb"
-viscous = 1.9
+viscous = VISCOUS
 coulomb = 0.0
 
 [[joint]]
 stiffness = 250.0
 [joint.friction]
 model = "viscous-coulomb"
-viscous = 1.9
+viscous = VISCOUS
 coulomb = 0.0
 
 [initial]
 angles = [0.0, 0.0]
 rates = [2.0, 2.0]
-"""
+""".replace("VISCOUS", repr(VISCOUS))
 
 # The MuJoCo process: peers.py's MJCF (pasted in as a literal), RK4 at a fixed step, every step by `rollout`, the 1 kHz
 # samples of the ender site written as NPZ.
@@ -114,7 +118,9 @@ t2 = time.perf_counter()
 np.savez(out, t=np.arange(len(p)) * 1e-3, ender_dx=p[:, 0] - 0.3, ender_dy=p[:, 1])
 t3 = time.perf_counter()
 print(f"{t1 - t0} {t2 - t1} {t3 - t2}")
-'''.replace("T_END", repr(T_END)).replace("MJCF_TEMPLATE", repr(peers.MJCF))
+'''.replace("T_END", repr(T_END)).replace(
+    "MJCF_TEMPLATE", repr(peers.MJCF.replace('damping="1.9"', f'damping="{VISCOUS!r}"'))
+)
 
 # The SciPy process: peers.py's closed-form right-hand side (written out again, so that the
 # process imports only NumPy and SciPy; the check against the reference guards the copy),
@@ -125,7 +131,7 @@ t0 = time.perf_counter()
 import numpy as np
 from scipy.integrate import solve_ivp
 rtol, out = float(sys.argv[1]), sys.argv[2]
-L1 = L2 = 0.15; C1 = C2 = 0.075; M1 = M2 = 2.0; I1 = I2 = 0.04; K = 250.0; C = 1.9
+L1 = L2 = 0.15; C1 = C2 = 0.075; M1 = M2 = 2.0; I1 = I2 = 0.04; K = 250.0; C = VISCOUS
 A = M1 * C1**2 + M2 * (L1**2 + C2**2) + I1 + I2
 B = M2 * L1 * C2
 D = M2 * C2**2 + I2
@@ -152,7 +158,7 @@ t2 = time.perf_counter()
 np.savez(out, t=sol.t, ender_dx=dx, ender_dy=dy)
 t3 = time.perf_counter()
 print(f"{t1 - t0} {t2 - t1} {t3 - t2}")
-'''.replace("T_END", repr(T_END))
+'''.replace("T_END", repr(T_END)).replace("VISCOUS", repr(VISCOUS))
 
 
 def write(path, text):
@@ -208,7 +214,7 @@ def run_timed(cmd):
 
 def error(npz, ref):
     t = npz["t"]
-    assert len(t) == len(ref["t"]) and np.allclose(t, ref["t"], atol=1e-9), "grids differ"
+    assert len(t) == len(ref["t"]) and np.max(np.abs(t - ref["t"])) < 1e-9, "grids differ"
     return float(np.max(np.hypot(npz["ender_dx"] - ref["ender_dx"], npz["ender_dy"] - ref["ender_dy"])))
 
 
@@ -240,6 +246,14 @@ def main():
         checks.append(
             f"reference (spacearm DOP853, rtol 1e-13, steps ≤ 0.1 ms, through the CLI) against "
             f"SciPy DOP853 at rtol 1e-13 over the 60 s: ender {e:.1e} m"
+        )
+        print(checks[-1], file=sys.stderr)
+        amp = np.hypot(ref["ender_dx"], ref["ender_dy"])
+        first, last = np.max(amp[:1001]), np.max(amp[-1001:])
+        checks.append(
+            f"the arm rings for the whole run: the reference's largest ender displacement is "
+            f"{first * 1e3:.2f} mm over the first second and {last * 1e3:.3f} mm over the last "
+            f"({last / first * 100:.1f} %)"
         )
         print(checks[-1], file=sys.stderr)
 
@@ -296,16 +310,21 @@ def main():
     lines = [
         f"Generated by `benches/peers/run.sh` (`whole_process.py`) on "
         f"{time.strftime('%Y-%m-%d %H:%M %Z')}, spacearm at `{args.revision}`, load average "
-        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} at the end. Each row is one process per "
-        f"repeat, timed by the parent from start to exit; *inside* is the process's own time "
-        f"from its first line to the end of the integration (Python: after the imports; spacearm: "
-        f"`timing.total_s` of `summary.json`, every phase but process start and exit).",
+        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} at the end. The arm of the table above "
+        f"with its joint damping lowered to {VISCOUS} N·m·s/rad so that it rings for the whole "
+        f"60 s. Each row is one process per repeat, timed by the parent from start to exit. "
+        f"*After start-up* is the part the process times itself: for MuJoCo and SciPy from the "
+        f"end of the imports to the end of the integration and the ender displacement (model "
+        f"compilation included, the NPZ write not); for spacearm `timing.total_s` of "
+        f"`summary.json` (reading the scenario, building, integrating, the metrics, writing "
+        f"every file). spacearm's process also computes the metrics and modes of its "
+        f"`summary.json`, which the peers' scripts do not.",
         "",
         "Checks:",
         "",
         *[f"- {c}" for c in checks],
         "",
-        "| peer | setting | median wall (60 s simulated) | min / max | inside | repeats | error (m) |",
+        "| peer | setting | median wall (60 s simulated) | min / max | after start-up | repeats | error (m) |",
         "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
@@ -348,12 +367,13 @@ def main():
     for peer, got in verdicts.items():
         target = targets[peer]
         lo, hi = min(got), max(got)
+        span = lambda a, b: f"{a:.2g}×" if f"{a:.2g}" == f"{b:.2g}" else f"{a:.2g}× to {b:.2g}×"
         verdict = "met" if lo >= target else (
             f"met at some settings, missed by up to {target / lo:.2g}×" if hi >= target
-            else f"missed by {target / hi:.2g}× to {target / lo:.2g}×"
+            else f"missed by {span(target / hi, target / lo)}"
         )
         lines.append(
-            f"- **spacearm vs {peer}, whole process**: {lo:.0f}× to {hi:.0f}× over {len(got)} "
+            f"- **spacearm vs {peer}, whole process**: {span(lo, hi)} over {len(got)} "
             f"settings (target ≥ {target}×: {verdict})."
         )
     body = "\n".join(lines)
