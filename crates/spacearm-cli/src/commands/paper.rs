@@ -108,25 +108,12 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
 
     let (summaries, free_summaries) = run_with_bar(&cases, &free_cases, staging.path(), args)?;
 
-    // the overview figure drawn while the report is built (its fits are the longer part);
-    // the report is written once the figure it embeds is there
     interrupt::check()?;
-    let models: Vec<&Model> = cases.iter().map(|c| &c.model).collect();
-    let free_models: Vec<&Model> = free_cases.iter().map(|c| &c.model).collect();
-    let (overview, report) = std::thread::scope(|scope| {
-        let overview = scope.spawn(|| draw_overview(staging.path(), &cases, &models, &summaries));
-        let report = crate::report::build(
-            staging.path(),
-            &models,
-            &summaries,
-            (&free_models, &free_summaries),
-        );
-        (overview.join(), report)
-    });
-    // the overview's failure first, as when it was drawn first
-    overview.unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
-    interrupt::check()?;
-    report.failure()?.write(staging.path()).failure()?;
+    overview_and_report(
+        staging.path(),
+        (&cases, &summaries),
+        (&free_cases, &free_summaries),
+    )?;
     let index_cases: Vec<_> = summaries
         .iter()
         .zip(&cases)
@@ -167,6 +154,27 @@ pub fn paper(args: &PaperArgs) -> CliResult<()> {
         ));
     }
     Ok(())
+}
+
+/// The overview figure and the report (`report.md`, `report.html`) into `out`: the figure is
+/// drawn while the report is built (its fits are the longer part), and the report is written
+/// once the figure it embeds is there.
+fn overview_and_report(
+    out: &Path,
+    (cases, finished): (&[Case], &[Finished]),
+    (free_cases, free_finished): (&[Case], &[Finished]),
+) -> CliResult<()> {
+    let models: Vec<&Model> = cases.iter().map(|c| &c.model).collect();
+    let free_models: Vec<&Model> = free_cases.iter().map(|c| &c.model).collect();
+    let (overview, report) = std::thread::scope(|scope| {
+        let overview = scope.spawn(|| draw_overview(out, cases, &models, finished));
+        let report = crate::report::build(out, &models, finished, (&free_models, free_finished));
+        (overview.join(), report)
+    });
+    // the overview's failure first, as when it was drawn first
+    overview.unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
+    interrupt::check()?;
+    report.failure()?.write(out).failure()
 }
 
 /// Every case, then every free-floating case into `out/free/`, on the parallel runner under
