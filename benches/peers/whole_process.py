@@ -20,8 +20,9 @@ columns as NPZ; its process does more than the others' (the metrics and modes of
 `summary.json`, the resolved scenario, the manifest).
 
 The error of a run is the largest distance between its ender displacement and the reference's
-over all 60 s (60 001 samples); the reference is spacearm's DOP853 at rtol 1e-13 with steps of at
-most 0.1 ms, cross-checked against SciPy's DOP853 at rtol 1e-13. Repeats are interleaved over the
+over all 60 s (60 001 samples); the reference is spacearm's DOP853 at rtol 1e-13,
+cross-checked against SciPy's DOP853 at rtol 1e-13 (errors near that check's size are at the
+reference's own level). Repeats are interleaved over the
 settings (round-robin) so that a burst of load spreads over all of them; spacearm's processes,
 being short, are repeated more often than the others'.
 """
@@ -235,7 +236,9 @@ def main():
     exe = os.path.abspath(args.spacearm)
 
     with tempfile.TemporaryDirectory() as work:
-        cmd, result = spacearm_setting(work, exe, 1e-13, step=1e-4, name="reference")
+        # no step cap: over 60 s of ringing a cap of 0.1 ms (600 000 steps) lets round-off
+        # grow to 5e-11 m, more than DOP853's own error at rtol 1e-13
+        cmd, result = spacearm_setting(work, exe, 1e-13, name="reference")
         run_timed(cmd)
         ref, _ = result()
         ref = {k: ref[k] for k in ("t", "ender_dx", "ender_dy")}
@@ -243,8 +246,9 @@ def main():
         cmd, result, last = python_setting(work, python, SCIPY_SCRIPT, 1e-13, "scipy_ref")
         _, last["stdout"] = run_timed(cmd)
         e = error(result()[0], ref)
+        ref_level = e
         checks.append(
-            f"reference (spacearm DOP853, rtol 1e-13, steps ≤ 0.1 ms, through the CLI) against "
+            f"reference (spacearm DOP853, rtol 1e-13, through the CLI) against "
             f"SciPy DOP853 at rtol 1e-13 over the 60 s: ender {e:.1e} m"
         )
         print(checks[-1], file=sys.stderr)
@@ -357,8 +361,10 @@ def main():
         best = min(ok, key=lambda s: s["wall_s"])
         ratio = p["wall_s"] / best["wall_s"]
         verdicts.setdefault(p["peer"], []).append(ratio)
+        # an error within twice the reference's own check cannot rank the settings
+        level = " (the reference's level)" if p["error_m"] < 2 * ref_level else ""
         lines.append(
-            f"| {p['peer']} {p['setting']} | {p['error_m']:.2e} | {fmt_time(p['wall_s'])} | "
+            f"| {p['peer']} {p['setting']} | {p['error_m']:.2e}{level} | {fmt_time(p['wall_s'])} | "
             f"{best['setting']} ({best['error_m']:.1e} m) | {fmt_time(best['wall_s'])} | "
             f"{ratio:.0f}× | ≥ {target}× |"
         )
