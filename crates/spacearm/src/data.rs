@@ -281,6 +281,10 @@ impl Data {
 
     /// The workspace with every joint state at its neutral value (motors at rest angle).
     fn without_joint_states(model: &Model, n: usize) -> Data {
+        let joint_states = crate::joint_states::layout(model);
+        // no state means no motor and no LuGre law; the drives are the rest of the general path
+        let plain_joints =
+            joint_states.is_empty() && model.joints.iter().all(|j| j.drive.is_none());
         Data {
             n,
             t: 0.0,
@@ -315,11 +319,8 @@ impl Data {
             tau_friction: vec![0.0; n],
             tau_load: vec![0.0; n],
             tau_drive: vec![0.0; n],
-            joint_states: crate::joint_states::layout(model),
-            plain_joints: model
-                .joints
-                .iter()
-                .all(|j| j.drive.is_none() && j.motor.is_none() && !j.friction.has_state()),
+            joint_states,
+            plain_joints,
             motor_q: model.joints.iter().map(|j| j.rest_angle).collect(),
             motor_v: vec![0.0; n],
             motor_a: vec![0.0; n],

@@ -61,8 +61,7 @@ impl<'a> Rhs<'a> {
             let dot = |a: &[f64]| a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
             dydt[w] = dot(&d.tau_load);
             dydt[w + 1] = dot(&d.tau_base);
-            dydt[w + 2] = dot(&d.tau_drive) + motor_power(&d, &d.motor_drive);
-            dydt[w + 3] = -dot(&d.tau_friction) - motor_power(&d, &d.tau_motor_friction);
+            [dydt[w + 2], dydt[w + 3]] = drive_and_friction_power(&d);
         }
         if let Err(e) = result {
             self.record(e);
@@ -84,9 +83,7 @@ impl<'a> Rhs<'a> {
         if dydt.len() > w {
             dydt[w] = free_base::load_power(&d);
             dydt[w + 1] = free_base::actuator_power(&d);
-            let dot = |a: &[f64]| a.iter().zip(&d.v).map(|(x, y)| x * y).sum::<f64>();
-            dydt[w + 2] = dot(&d.tau_drive) + motor_power(&d, &d.motor_drive);
-            dydt[w + 3] = -dot(&d.tau_friction) - motor_power(&d, &d.tau_motor_friction);
+            [dydt[w + 2], dydt[w + 3]] = drive_and_friction_power(&d);
         }
         if let Err(e) = result {
             self.record(e);
@@ -100,6 +97,17 @@ impl<'a> Rhs<'a> {
             *failure = Some(e);
         }
     }
+}
+
+/// (P_drive, P_friction) = (θ̇ᵀτ_drive + θ̇_mᵀτ_drive,m, −θ̇ᵀτ_friction − θ̇_mᵀτ_friction,m), the
+/// same for either kind of base (θ̇ = `d.v`, the joint rates).
+#[inline]
+fn drive_and_friction_power(d: &Data) -> [f64; 2] {
+    let dot = |a: &[f64]| a.iter().zip(&d.v).map(|(x, y)| x * y).sum::<f64>();
+    [
+        dot(&d.tau_drive) + motor_power(d, &d.motor_drive),
+        -dot(&d.tau_friction) - motor_power(d, &d.tau_motor_friction),
+    ]
 }
 
 /// θ̇_mᵀ τ for a torque `tau` acting on the motors (0 without motors).
